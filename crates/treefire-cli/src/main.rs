@@ -9,7 +9,9 @@ use clap::{Parser, Subcommand};
 mod bench_fire;
 mod bench_rods;
 mod plot;
+mod progress;
 mod run_cmd;
+mod run_plots;
 mod tree_cmd;
 mod validate_cmd;
 

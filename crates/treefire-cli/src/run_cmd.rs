@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use treefire::export::write_atomic;
+use treefire::export::{write_atomic, ExportSet, Exporter};
 use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W, METRICS_HEADER};
 use treefire::scene::Scene;
 use treefire::world::World;
@@ -21,9 +21,13 @@ pub struct RunArgs {
     /// Simulated seconds (overrides the scene's simulation.duration).
     #[arg(long)]
     pub duration: Option<f32>,
-    /// No progress lines on stderr.
+    /// No progress bar or lines on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Exports written at each output step, comma separated: vdb,usd,ply,npy,state,plots
+    /// (replaces the scene's output.export; docs/formats.md "Exports").
+    #[arg(long, value_name = "LIST")]
+    pub export: Option<String>,
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
@@ -36,6 +40,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         let path = args.scene.clone().unwrap_or_else(|| PathBuf::from("default scene"));
         scene.validate(&path).context("--duration")?;
     }
+    if let Some(list) = &args.export {
+        scene.output.export = list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+    }
+    let exports = ExportSet::parse(&scene.output.export).context("--export")?;
     prepare_out_dir(&args.out)?;
     let built = World::from_scene(&scene)?;
     for w in &built.warnings {
@@ -62,8 +70,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mut rows: Vec<MetricsRow> = vec![world.metrics()];
     let mut csv = format!("{METRICS_HEADER}\n{}\n", rows[0].to_csv());
     write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+    let mut exporter = Exporter::new(&world, exports, &args.out, every as f64 * dt as f64)?;
+    exporter.write_step(&world)?;
+    let mut progress = crate::progress::Progress::new(args.quiet, frames);
     let started = Instant::now();
-    let mut last_report = Instant::now();
     for f in 1..=frames {
         world.step(dt);
         if f % every == 0 || f == frames {
@@ -72,20 +82,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
             csv.push('\n');
             rows.push(row);
             write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
-            if !args.quiet && last_report.elapsed().as_secs_f32() > 5.0 {
-                last_report = Instant::now();
-                let done = f as f64 / frames as f64;
-                let eta = started.elapsed().as_secs_f64() * (1.0 - done) / done.max(1e-9);
-                eprintln!(
-                    "  t = {:7.2} s  wood {:.4} kg  burning {:5.1} %  max air {:6.0} °C  ({:.0} % done, ETA {eta:.0} s)",
-                    row.time_s,
-                    row.wood_mass_kg,
-                    row.burning_fraction * 100.0,
-                    row.max_air_temp_c,
-                    done * 100.0
-                );
-            }
+            exporter.write_step(&world)?;
         }
+        progress.update(f, rows.last().unwrap_or(&rows[0]));
+    }
+    progress.finish();
+    exporter.finish()?;
+    if exports.plots {
+        crate::run_plots::write_plots(&args.out.join("plots"), &rows)?;
     }
     let summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
     world.fluid.write_temperature_slice(&args.out.join("temperature_slice.png"), 600.0, 4)?;

@@ -55,11 +55,15 @@ impl Default for DomainSpec {
 pub struct OutputSpec {
     /// Simulated time between metric rows / exports, s. Range [dt, 1e4], default 0.5.
     pub interval: f32,
+    /// Exports written at each output step: any of `vdb`, `usd`, `ply`, `npy`,
+    /// `state`, `plots` (`export::exporter`); default none. `--export` replaces it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub export: Vec<String>,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0.5 }
+        Self { interval: 0.5, export: Vec::new() }
     }
 }
 
@@ -189,6 +193,8 @@ impl Scene {
         self.mesh.validate().map_err(perr)?;
         check_range("output.interval", self.output.interval as f64, self.simulation.dt as f64, 1e4, "s")
             .map_err(perr)?;
+        crate::export::ExportSet::parse(&self.output.export)
+            .map_err(|e| SceneError::Invalid { path: path.into(), message: format!("output.export: {e}") })?;
         check_range("domain.margin", self.domain.margin as f64, 0.0, 100.0, "m").map_err(perr)?;
         check_range("domain.headroom", self.domain.headroom as f64, 0.0, 10.0, "").map_err(perr)?;
         match (self.domain.min, self.domain.max) {

@@ -2,11 +2,23 @@
 //! - [`atomic`]: the temp-file-and-rename writer everything uses;
 //! - [`npy`]: NumPy `.npy` fields with a JSON sidecar;
 //! - [`slice_png`]: a colour-mapped PNG of a grid slice;
-//! - [`vdb`]: OpenVDB float grids (fire temperature and smoke).
+//! - [`vdb`]: OpenVDB float grids (fire temperature and smoke);
+//! - [`usd`]: the animated burn as one USD text stage;
+//! - [`ply`]: binary PLY meshes and skeletons;
+//! - [`grids`]: the fire grids as NumPy arrays; [`state`]: surface-element state as NumPy arrays;
+//! - [`vertex_values`]: per-vertex means of per-triangle state;
+//! - [`exporter`]: which exports a run writes, and the per-step writer.
 
 pub mod atomic;
+pub mod exporter;
+pub mod grids;
 pub mod npy;
+pub mod ply;
 pub mod slice_png;
+pub mod state;
+pub mod usd;
 pub mod vdb;
+pub mod vertex_values;
 
 pub use atomic::{write_atomic, write_atomic_with, WriteError};
+pub use exporter::{ExportSet, Exporter, UnknownExport};

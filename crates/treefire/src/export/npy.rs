@@ -41,24 +41,48 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
     super::atomic::write_atomic(path, bytes).map_err(|e| ExportError::Io { path: e.path, source: e.source })
 }
 
-/// The bytes of a `.npy` v1.0 file holding `data` (f32, little-endian) with
-/// the C-order `shape` (slowest axis first).
-pub fn npy_bytes(data: &[f32], shape: &[usize]) -> Vec<u8> {
+/// The header of a `.npy` v1.0 file (magic, version, padded header dict) for
+/// element type `descr` (e.g. `<f4`, `<u4`) and the C-order `shape`.
+fn npy_header(descr: &str, shape: &[usize], payload: usize) -> Vec<u8> {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
     let shape_txt = if dims.len() == 1 { format!("({},)", dims[0]) } else { format!("({})", dims.join(", ")) };
-    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape_txt}, }}");
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_txt}, }}");
     // magic (6) + version (2) + header length (2) + header + '\n' ≡ 0 mod 64.
     let unpadded = 10 + header.len() + 1;
     header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + 4 * data.len());
+    let mut out = Vec::with_capacity(10 + header.len() + payload);
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
+    out
+}
+
+/// The bytes of a `.npy` v1.0 file holding `data` (f32, little-endian) with
+/// the C-order `shape` (slowest axis first).
+pub fn npy_bytes(data: &[f32], shape: &[usize]) -> Vec<u8> {
+    let mut out = npy_header("<f4", shape, 4 * data.len());
     for v in data {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out
+}
+
+/// The bytes of a `.npy` v1.0 file holding `data` (u32, little-endian `<u4`).
+pub fn npy_bytes_u32(data: &[u32], shape: &[usize]) -> Vec<u8> {
+    let mut out = npy_header("<u4", shape, 4 * data.len());
+    for v in data {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
+}
+
+/// Writes `data` as a `.npy` of `<u4` with the C-order `shape`.
+pub fn write_npy_u32(path: &Path, data: &[u32], shape: &[usize]) -> Result<(), ExportError> {
+    if shape.iter().product::<usize>() != data.len() {
+        return Err(ExportError::Shape { path: path.to_path_buf(), len: data.len(), shape: shape.to_vec() });
+    }
+    write_atomic(path, &npy_bytes_u32(data, shape))
 }
 
 /// Writes `data` as `.npy` with the C-order `shape`.

@@ -127,6 +127,9 @@ struct Leaf {
 /// The sparse tree: upper-node origin → upper child offset → lower child offset → leaf.
 type Tree = BTreeMap<[i32; 3], BTreeMap<usize, BTreeMap<usize, Leaf>>>;
 
+/// Inclusive index bounds (min, max) of the active voxels.
+type IndexBox = ([i32; 3], [i32; 3]);
+
 /// Offset of the child holding voxel `c` within a node of 2^`log2` children a
 /// side whose children span 2^`child_log2` voxels (x-major, z fastest).
 fn child_offset(c: [i32; 3], log2: u32, child_log2: u32) -> usize {
@@ -137,12 +140,12 @@ fn child_offset(c: [i32; 3], log2: u32, child_log2: u32) -> usize {
 
 /// Builds the sparse tree of the active voxels; returns it with the active
 /// voxel count and bounding box.
-fn build_tree(g: &FloatGrid) -> (Tree, u64, Option<([i32; 3], [i32; 3])>) {
+fn build_tree(g: &FloatGrid) -> (Tree, u64, Option<IndexBox>) {
     let [nx, ny, nz] = g.dims;
     let n_leaf = |n: usize| n.div_ceil(8);
     let mut tree = Tree::new();
     let mut count = 0u64;
-    let mut bbox: Option<([i32; 3], [i32; 3])> = None;
+    let mut bbox: Option<IndexBox> = None;
     for lx in 0..n_leaf(nx) {
         for ly in 0..n_leaf(ny) {
             for lz in 0..n_leaf(nz) {
@@ -400,7 +403,7 @@ mod tests {
         assert!(t.is_empty() && n == 0 && b.is_none());
         let mut d = zeros.clone();
         d[3 + 20 * (17 + 20 * 9)] = 2.0; // (3, 17, 9)
-        d[19 + 20 * (0 + 20 * 19)] = 1.0; // (19, 0, 19)
+        d[19 + 20 * 20 * 19] = 1.0; // (19, 0, 19)
         let (t, n, b) = build_tree(&grid(&d, [20, 20, 20]));
         assert_eq!(n, 2);
         assert_eq!(b, Some(([3, 0, 9], [19, 17, 19])));
