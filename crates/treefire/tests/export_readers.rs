@@ -114,7 +114,7 @@ fn usda_opens_in_pixar_usd() {
         "char": vertex_field(&world, &t.surface.h_c),
         "leaves": t.leaves.len(),
     });
-    assert!(t.leaves.len() > 0, "the tiny tree has leaves");
+    assert!(!t.leaves.is_empty(), "the tiny tree has leaves");
     let e = write_json(dir.path(), expect);
     println!("{}", common::run_check(py, USD_CHECK, &[&dir.path().join("treefire.usda"), &e]));
 }
@@ -227,7 +227,7 @@ fn npy_grids_and_state_read_back_with_numpy() {
     // Velocity at one cell centre: the mean of its two faces per axis.
     let (i, j, k) = (d.dims.nx / 2, d.dims.ny / 2, d.dims.nz / 2);
     let v = f.velocity();
-    let (nx, ny, nz) = (d.dims.nx, d.dims.ny, d.dims.nz);
+    let (nx, ny) = (d.dims.nx, d.dims.ny);
     let u = 0.5 * (v.u[i + (nx + 1) * (j + ny * k)] + v.u[i + 1 + (nx + 1) * (j + ny * k)]);
     let vv = 0.5 * (v.v[i + nx * (j + (ny + 1) * k)] + v.v[i + nx * (j + 1 + (ny + 1) * k)]);
     let w = 0.5 * (v.w[i + nx * (j + ny * k)] + v.w[i + nx * (j + ny * (k + 1))]);
