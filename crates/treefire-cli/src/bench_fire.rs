@@ -1,12 +1,21 @@
 //! `treefire bench fire`: times the grid fire solver on a plume scene
-//! (64³ velocity + 128³ scalars, one fire emitter) and prints the milliseconds
-//! per step of each stage, for one thread and for all cores (or `--threads N`).
+//! (64³ velocity + 128³ scalars, one fire emitter) or on the Fig. 1 scene of
+//! [P17] Table 1 (`--scene tree`: a burning 8.7k-particle tree, TF = sources
+//! splatted + fluid step) and prints the milliseconds per step of each stage,
+//! for one thread and for all cores (or `--threads N`), for the dense solver
+//! and with active tiles (`--mode dense|sparse|both`).
 //!
-//! With `--json`, one JSON object per thread count is printed, one per line:
-//! `{"threads", "velocity_res", "scalar_res" (cells along the longest axis),
-//! "velocity_dims", "scalar_dims", "solver", "jacobi_iterations",
-//! "stages_ms": {emitters, advect_velocity, advect_scalars, forces, project,
-//! diffuse_cool}, "step_ms" (median), "step_best_ms"}`.
+//! Stage times are the thread's CPU time on one thread (a loaded machine
+//! disturbs it less than the wall clock) and wall time on several; the step is
+//! timed on the wall clock (best and median) and, on one thread, on CPU time.
+//!
+//! With `--json`, one JSON object per mode and thread count is printed, one per
+//! line: `{"scene", "sparse", "threads", "velocity_res", "scalar_res" (cells
+//! along the longest axis), "velocity_dims", "scalar_dims", "solver",
+//! "jacobi_iterations", "stage_clock" ("thread_cpu" or "wall"), "stages_ms":
+//! {emitters, advect_velocity, advect_scalars, forces, project, diffuse_cool},
+//! "step_ms" (median), "step_best_ms", "step_cpu_ms" (median, one thread only,
+//! else null), "active_tile_fraction" (mean)}`.
 
 use std::time::{Duration, Instant};
 
@@ -36,19 +45,133 @@ pub struct BenchFireArgs {
     /// Projection solver: jacobi, multigrid or mg_pcg.
     #[arg(long, default_value = "jacobi")]
     pub solver: String,
+    /// Which solver to time: dense, sparse (active tiles) or both.
+    #[arg(long, default_value = "both")]
+    pub mode: String,
+    /// Scene: plume (one fire emitter in an empty 3.2 m box) or tree (the Fig. 1 row
+    /// of [P17] Table 1: a burning 8.7k-particle deciduous tree).
+    #[arg(long, default_value = "plume")]
+    pub scene: String,
+    /// Warm-up steps before timing (default 10 for the plume, 150 for the tree so it burns).
+    #[arg(long)]
+    pub warmup: Option<usize>,
+}
+
+/// The Fig. 1 row of [P17] Table 1: 8.7k particles, 11k leaves, 64³ velocity, lit at its base.
+const TREE_SCENE: &str = r#"
+[simulation]
+dt = 0.03
+seed = 1
+
+[fire]
+velocity_resolution = 64
+
+[domain]
+margin = 0.6
+headroom = 0.5
+
+[combustion]
+moisture = 0.04
+
+[[tree]]
+preset = "deciduous"
+particles = 8700
+leaves = 11000
+seed = 1
+
+[[emitter]]
+type = "fire"
+position = [0.0, 0.3, 0.0]
+radius = 0.35
+temperature = 1100.0
+speed = 2.0
+start = 0.0
+end = 20.0
+"#;
+
+/// The CPU time of the calling thread.
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is
+    // supported on Linux; on failure `ts` stays 0 (a zero duration).
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(ts.tv_sec.max(0) as u64, ts.tv_nsec.clamp(0, 999_999_999) as u32)
+}
+
+/// What is stepped: the fluid alone or a whole world (TF = its fire stage).
+enum Subject {
+    Fluid(Box<FluidSolver>),
+    World(Box<treefire::world::World>),
+}
+
+impl Subject {
+    fn fluid(&self) -> &FluidSolver {
+        match self {
+            Subject::Fluid(f) => f,
+            Subject::World(w) => &w.fluid,
+        }
+    }
+    fn fluid_mut(&mut self) -> &mut FluidSolver {
+        match self {
+            Subject::Fluid(f) => f,
+            Subject::World(w) => &mut w.fluid,
+        }
+    }
+    /// One step; returns the fire's time (wall) of it.
+    fn step(&mut self, dt: f32) -> Duration {
+        match self {
+            Subject::Fluid(f) => {
+                let t = Instant::now();
+                f.step(dt);
+                t.elapsed()
+            }
+            Subject::World(w) => {
+                w.step(dt);
+                Duration::from_secs_f64(w.timings.fire_ms * 1e-3)
+            }
+        }
+    }
 }
 
 /// Result of one timed configuration.
 struct Report {
     threads: usize,
+    sparse: bool,
     stages: StageTimings,
     best_step: Duration,
     median_step: Duration,
+    median_cpu: Option<Duration>,
+    active: f64,
+}
+
+fn subject(args: &BenchFireArgs, sparse: bool) -> anyhow::Result<Subject> {
+    match args.scene.as_str() {
+        "plume" => {
+            let mut f = scene(args)?;
+            f.params_mut().sparse = sparse;
+            Ok(Subject::Fluid(Box::new(f)))
+        }
+        "tree" => {
+            let mut sc = treefire::scene::Scene::parse(TREE_SCENE, std::path::Path::new("<bench tree scene>"))
+                .context("parsing the built-in tree scene")?;
+            sc.fire.velocity_resolution = args.resolution;
+            sc.fire.jacobi_iterations = args.jacobi_iterations;
+            sc.fire.sparse = sparse;
+            sc.fire.solver = solver_of(args)?;
+            let built = treefire::world::World::from_scene(&sc).context("building the tree scene")?;
+            Ok(Subject::World(Box::new(built.world)))
+        }
+        other => anyhow::bail!("unknown --scene `{other}` (plume, tree)"),
+    }
+}
+
+fn solver_of(args: &BenchFireArgs) -> anyhow::Result<ProjectionSolver> {
+    serde_json::from_value(serde_json::Value::String(args.solver.clone()))
+        .with_context(|| format!("unknown --solver `{}` (jacobi, multigrid, mg_pcg)", args.solver))
 }
 
 fn scene(args: &BenchFireArgs) -> anyhow::Result<FluidSolver> {
-    let solver: ProjectionSolver = serde_json::from_value(serde_json::Value::String(args.solver.clone()))
-        .with_context(|| format!("unknown --solver `{}` (jacobi, multigrid, mg_pcg)", args.solver))?;
+    let solver = solver_of(args)?;
     let p = FluidParams {
         velocity_resolution: args.resolution,
         jacobi_iterations: args.jacobi_iterations,
@@ -68,21 +191,29 @@ fn scene(args: &BenchFireArgs) -> anyhow::Result<FluidSolver> {
     Ok(FluidSolver::new(domain, &p, &SimulationParams::default(), vec![fire])?)
 }
 
-fn time_with(threads: usize, args: &BenchFireArgs) -> anyhow::Result<Report> {
+fn time_with(threads: usize, sparse: bool, args: &BenchFireArgs) -> anyhow::Result<Report> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
-    let mut s = scene(args)?;
+    let mut s = subject(args, sparse)?;
     let dt = SimulationParams::default().dt;
+    let warmup = args.warmup.unwrap_or(if args.scene == "tree" { 150 } else { 10 });
     pool.install(|| {
-        for _ in 0..10 {
+        // On one thread the pool's worker runs every stage: its CPU time is the work.
+        if threads == 1 {
+            s.fluid_mut().set_stage_clock(Some(thread_cpu));
+        }
+        for _ in 0..warmup {
             s.step(dt);
         }
         let mut sum = StageTimings::default();
         let mut steps = Vec::with_capacity(args.steps);
+        let mut cpu = Vec::with_capacity(args.steps);
+        let mut active = 0.0;
         for _ in 0..args.steps.max(1) {
-            let t = Instant::now();
-            s.step(dt);
-            steps.push(t.elapsed());
-            let st = s.timings();
+            steps.push(s.step(dt));
+            let st = s.fluid().timings();
+            cpu.push(st.total());
+            let (a, n) = s.fluid().active_tiles();
+            active += a as f64 / n.max(1) as f64;
             sum.emitters += st.emitters;
             sum.advect_velocity += st.advect_velocity;
             sum.forces += st.forces;
@@ -100,7 +231,16 @@ fn time_with(threads: usize, args: &BenchFireArgs) -> anyhow::Result<Report> {
             diffuse_cool: sum.diffuse_cool / n,
         };
         steps.sort();
-        Ok(Report { threads, stages: mean, best_step: steps[0], median_step: steps[steps.len() / 2] })
+        cpu.sort();
+        Ok(Report {
+            threads,
+            sparse,
+            stages: mean,
+            best_step: steps[0],
+            median_step: steps[steps.len() / 2],
+            median_cpu: (threads == 1).then(|| cpu[cpu.len() / 2]),
+            active: active / n as f64,
+        })
     })
 }
 
@@ -122,8 +262,14 @@ pub fn run(args: &BenchFireArgs) -> anyhow::Result<()> {
             }
         }
     };
-    let probe = scene(args)?;
-    let (vd, sd) = (probe.domain().dims, probe.domain().scalar_dims());
+    let modes: &[bool] = match args.mode.as_str() {
+        "dense" => &[false],
+        "sparse" => &[true],
+        "both" => &[false, true],
+        other => anyhow::bail!("unknown --mode `{other}` (dense, sparse, both)"),
+    };
+    let probe = subject(args, false)?;
+    let (vd, sd) = (probe.fluid().domain().dims, probe.fluid().domain().scalar_dims());
     drop(probe);
     let stage_list = |s: &StageTimings| {
         [
@@ -137,16 +283,19 @@ pub fn run(args: &BenchFireArgs) -> anyhow::Result<()> {
     };
     if !args.json {
         println!(
-            "fire bench: velocity {}x{}x{}, scalars {}x{}x{}, solver {}, {} Jacobi iterations, {} steps (mean per stage; step best/median)",
-            vd.nx, vd.ny, vd.nz, sd.nx, sd.ny, sd.nz, args.solver, args.jacobi_iterations, args.steps
+            "fire bench ({} scene): velocity {}x{}x{}, scalars {}x{}x{}, solver {}, {} Jacobi iterations, {} steps \
+             (mean per stage: thread CPU time on 1 thread, wall on more; step wall best/median)",
+            args.scene, vd.nx, vd.ny, vd.nz, sd.nx, sd.ny, sd.nz, args.solver, args.jacobi_iterations, args.steps
         );
     }
-    for threads in counts {
-        let r = time_with(threads, args)?;
+    for (threads, &sparse) in counts.iter().flat_map(|&t| modes.iter().map(move |m| (t, m))) {
+        let r = time_with(threads, sparse, args)?;
         if args.json {
             let stages: serde_json::Map<String, serde_json::Value> =
                 stage_list(&r.stages).iter().map(|(k, v)| (k.to_string(), serde_json::json!(ms(*v)))).collect();
             let obj = serde_json::json!({
+                "scene": args.scene,
+                "sparse": r.sparse,
                 "threads": r.threads,
                 "velocity_res": vd.nx.max(vd.ny).max(vd.nz),
                 "scalar_res": sd.nx.max(sd.ny).max(sd.nz),
@@ -157,14 +306,21 @@ pub fn run(args: &BenchFireArgs) -> anyhow::Result<()> {
                 "stages_ms": stages,
                 "step_ms": ms(r.median_step),
                 "step_best_ms": ms(r.best_step),
+                "step_cpu_ms": r.median_cpu.map(ms),
+                "stage_clock": if r.threads == 1 { "thread_cpu" } else { "wall" },
+                "active_tile_fraction": r.active,
             });
             println!("{obj}");
         } else {
-            println!("threads = {}", r.threads);
+            let mode = if r.sparse { "sparse (active tiles)" } else { "dense" };
+            println!("threads = {}, {mode}, active tiles {:.1} %", r.threads, 100.0 * r.active);
             for (name, d) in stage_list(&r.stages) {
                 println!("  {name:<16} {:8.2} ms", ms(d));
             }
             println!("  {:<16} {:8.2} ms (best {:.2} ms)", "step (median)", ms(r.median_step), ms(r.best_step));
+            if let Some(c) = r.median_cpu {
+                println!("  {:<16} {:8.2} ms", "step CPU (median)", ms(c));
+            }
         }
     }
     Ok(())

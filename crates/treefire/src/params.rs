@@ -264,6 +264,15 @@ pub struct FluidParams {
     pub jacobi_iterations: u32,
     /// Multigrid V-cycles (or MG-PCG iterations) per step. Range [1, 100], default 4.
     pub multigrid_cycles: u32,
+    /// Active tiles: step only the 8³ tiles with heat, smoke or motion and their
+    /// neighbours (docs/physics.md "Active tiles"). Default true.
+    pub sparse: bool,
+    /// Quiet threshold of |T − T_amb| for active tiles. K, range [0, 10], default 0.01.
+    pub sparse_temperature: f32,
+    /// Quiet threshold of the smoke density for active tiles. Range [0, 1], default 1e-4.
+    pub sparse_smoke: f32,
+    /// Quiet threshold of the air speed for active velocity tiles. m s⁻¹, range [0, 10], default 0.05.
+    pub sparse_speed: f32,
 }
 
 impl Default for FluidParams {
@@ -281,6 +290,10 @@ impl Default for FluidParams {
             solver: ProjectionSolver::Jacobi,
             jacobi_iterations: 40,
             multigrid_cycles: 4,
+            sparse: true,
+            sparse_temperature: 0.01,
+            sparse_smoke: 1e-4,
+            sparse_speed: 0.05,
         }
     }
 }
@@ -300,6 +313,9 @@ impl FluidParams {
         c("damping", self.damping, 0.0, 100.0, "s^-1")?;
         check_count("fire.jacobi_iterations", self.jacobi_iterations as u64, 1, 10_000)?;
         check_count("fire.multigrid_cycles", self.multigrid_cycles as u64, 1, 100)?;
+        c("sparse_temperature", self.sparse_temperature, 0.0, 10.0, "K")?;
+        c("sparse_smoke", self.sparse_smoke, 0.0, 1.0, "")?;
+        c("sparse_speed", self.sparse_speed, 0.0, 10.0, "m s^-1")?;
         Ok(())
     }
 }

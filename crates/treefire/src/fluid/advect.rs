@@ -58,56 +58,8 @@ pub fn selle_limit(phi_n: f32, phi_hat: f32, phi_tilde: f32, lo: f32, hi: f32) -
     fclamp(v, lo, hi)
 }
 
-/// Edge of the activity tiles of the fused scalar pass, in samples.
-pub const TILE: usize = 8;
-
-/// Marks the tiles whose samples are all exactly 0 in both `a` and `b` (quiet),
-/// then the tiles within `reach` tiles of a non-quiet one (active). A sample in
-/// an inactive tile traces at most `reach` tiles, lands among zeros (and the
-/// zero ghost), so its MacCormack result is exactly 0 and is not computed.
-fn mark_active(a: &[f32], b: &[f32], d: Dims, reach: usize, quiet: &mut [u8], active: &mut [u8]) {
-    let t = Dims::new(d.nx.div_ceil(TILE), d.ny.div_ceil(TILE), d.nz.div_ceil(TILE));
-    quiet[..t.len()].par_chunks_mut(t.slab()).enumerate().for_each(|(tk, qs)| {
-        qs.iter_mut().for_each(|q| *q = 1);
-        for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
-            for j in 0..d.ny {
-                let r = d.idx(0, j, k)..d.idx(0, j, k) + d.nx;
-                for (ti, (ca, cb)) in a[r.clone()].chunks(TILE).zip(b[r].chunks(TILE)).enumerate() {
-                    if ca.iter().chain(cb).any(|&v| v != 0.0) {
-                        qs[ti + t.nx * (j / TILE)] = 0;
-                    }
-                }
-            }
-        }
-    });
-    let quiet = &*quiet;
-    active[..t.len()].par_chunks_mut(t.slab()).enumerate().for_each(|(tk, act)| {
-        for tj in 0..t.ny {
-            for ti in 0..t.nx {
-                let mut any = false;
-                'search: for kk in tk.saturating_sub(reach)..(tk + reach + 1).min(t.nz) {
-                    for jj in tj.saturating_sub(reach)..(tj + reach + 1).min(t.ny) {
-                        for ii in ti.saturating_sub(reach)..(ti + reach + 1).min(t.nx) {
-                            if quiet[t.idx(ii, jj, kk)] == 0 {
-                                any = true;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-                act[ti + t.nx * tj] = u8::from(any);
-            }
-        }
-    });
-}
-
-/// Largest speed of the cell-centred velocity, m s⁻¹ (bounds every trace).
-fn max_speed(vel: &[Vec3A]) -> f32 {
-    vel.par_chunks(4096)
-        .map(|c| c.iter().fold(0.0f32, |m, v| m.max(v.length_squared())))
-        .reduce(|| 0.0, f32::max)
-        .sqrt()
-}
+pub use super::tiles::TILE;
+use super::tiles::{tile_dims, TileActivity};
 
 /// Scratch of the advection passes, sized once for a grid (the buffers grow
 /// on first use if a caller passes larger grids; the solver never does).
@@ -117,10 +69,12 @@ pub struct AdvectScratch {
     bounds_a: Vec<[f32; 2]>,
     /// Limiter bounds per sample of field b.
     bounds_b: Vec<[f32; 2]>,
-    /// Per tile of `TILE`³ samples: 1 when both fields are exactly 0 there.
-    quiet: Vec<u8>,
-    /// Per tile: 1 when some sample's trace may reach a non-quiet tile.
-    active: Vec<u8>,
+    /// Activity tiles of the fused scalar pass (`None`: every sample computed).
+    tiles: Option<TileActivity>,
+    /// Quiet thresholds of the two fields of [`advect_pair`]: a tile whose
+    /// samples are all within them of 0 counts as ambient (0: exact, the dense
+    /// solver; see `tiles`).
+    pub quiet_eps: [f32; 2],
     /// φ̂ of both fields.
     hat: [Vec<f32>; 2],
     /// Backward RK2 displacement per trace cell, trace cells.
@@ -138,9 +92,7 @@ impl AdvectScratch {
     /// the fused scalar pass.
     pub fn for_grid(dims: Dims) -> Self {
         let mut s = Self::new(dims.len());
-        let tiles = dims.nx.div_ceil(TILE) * dims.ny.div_ceil(TILE) * dims.nz.div_ceil(TILE);
-        s.quiet = vec![0; tiles];
-        s.active = vec![0; tiles];
+        s.tiles = Some(TileActivity::for_grid(dims));
         s
     }
 
@@ -156,27 +108,28 @@ impl AdvectScratch {
     /// Scratch that computes every sample (no activity tiles); the reference
     /// the tiled pass is tested against.
     pub fn without_tiles(len: usize) -> Self {
-        let mut s = Self::new(len);
-        s.quiet.clear();
-        s.active.clear();
-        s
+        Self::new(len)
     }
 
-    /// Scratch for arrays of up to `len` values (activity tiles sized for a
-    /// cube; other shapes fall back to computing every sample — use
-    /// [`Self::for_grid`]).
+    /// Scratch for arrays of up to `len` values, without activity tiles
+    /// (every sample computed; [`Self::for_grid`] adds them).
     pub fn new(len: usize) -> Self {
         Self {
             bounds_a: vec![[0.0; 2]; len],
             bounds_b: vec![[0.0; 2]; len],
-            quiet: vec![0; len.div_ceil(TILE * TILE * TILE) + 64],
-            active: vec![0; len.div_ceil(TILE * TILE * TILE) + 64],
+            tiles: None,
+            quiet_eps: [0.0; 2],
             hat: [vec![0.0; len], vec![0.0; len]],
             back: Vec::new(),
             fwd: Vec::new(),
             rows: Vec::new(),
             need: Vec::new(),
         }
+    }
+
+    /// The activity tiles of the last [`advect_pair`] (`None` without tiles).
+    pub fn activity(&self) -> Option<&TileActivity> {
+        self.tiles.as_ref()
     }
 
     /// Scratch for [`advect_velocity`] on a velocity grid of `dims` cells.
@@ -303,29 +256,30 @@ fn advect_pair_impl<const Z: bool>(
     let d = lay.dims;
     let (n, sl, td) = (d.len(), d.slab(), tv.dims);
     s.reserve(td.len(), d.nz * td.nx, n);
-    // Activity tiles (zero-ghost scalars only): every trace moves at most
-    // dt·max|u| (trilinear samples never exceed the largest node speed), plus
-    // one cell for the interpolation stencil.
-    let tiles = Dims::new(d.nx.div_ceil(TILE), d.ny.div_ceil(TILE), d.nz.div_ceil(TILE));
-    let use_tiles = Z && s.active.len() >= tiles.len();
-    if use_tiles {
-        let reach_cells = dt.abs() * max_speed(tv.vel) * lay.inv_h + 2.0;
-        let reach = if reach_cells.is_finite() { (reach_cells / TILE as f32).ceil() as usize } else { usize::MAX / 4 };
-        mark_active(a, b, d, reach.min(tiles.nx + tiles.ny + tiles.nz), &mut s.quiet, &mut s.active);
-    }
+    // Activity tiles (zero-ghost scalars only; see `tiles` for the reach bound).
+    let tiles = tile_dims(d);
+    let eps = s.quiet_eps;
+    let act = match &mut s.tiles {
+        Some(t) if Z && t.fits(d) => {
+            t.mark(a, b, d, lay.h, Vec3A::from(lay.offset), tv.vel, td, tv.dx, dt, eps);
+            Some(&t.active[..])
+        }
+        _ => None,
+    };
     // RK2 displacements, only on the trace rows that active tiles interpolate from.
-    if use_tiles {
-        need_rows(&lay, &tv, tiles, &s.active, &mut s.need);
-        rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, Some(&s.need));
-    } else {
-        rk2_displacements(tv, dt, &mut s.back, &mut s.fwd);
+    match act {
+        Some(active) => {
+            need_rows(&lay, &tv, tiles, active, &mut s.need);
+            rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, Some(&s.need));
+        }
+        None => rk2_displacements(tv, dt, &mut s.back, &mut s.fwd),
     }
     let st = Stencil::new(d);
     let rl = RowLerp::new(lay.h, lay.offset.x, tv.dx, td.nx);
     let scale = tv.dx * lay.inv_h;
-    let active = &s.active;
-    let is_active =
-        |j: usize, k: usize, seg: usize| !use_tiles || active[seg + tiles.nx * (j / TILE + tiles.ny * (k / TILE))] != 0;
+    let is_active = |j: usize, k: usize, seg: usize| {
+        act.is_none_or(|a| a[seg + tiles.nx * (j / TILE + tiles.ny * (k / TILE))] != 0)
+    };
     let (back, fwd) = (&s.back[..td.len()], &s.fwd[..td.len()]);
     let [ha, hb] = &mut s.hat;
     let (ba, bb, ha, hb) = (&mut s.bounds_a[..n], &mut s.bounds_b[..n], &mut ha[..n], &mut hb[..n]);

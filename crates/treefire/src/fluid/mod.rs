@@ -20,6 +20,7 @@ pub mod solver;
 pub mod splat;
 pub mod stencil;
 pub mod temperature;
+pub mod tiles;
 pub mod trace;
 pub mod velocity;
 

@@ -63,7 +63,27 @@ pub struct FluidSolver {
     forces: ForceScratch,
     projection: Projection,
     zero_row: Vec<f32>,
+    /// Per scalar row (j, k): 1 when the diffusion must compute it.
+    diffuse_rows: Vec<u8>,
     timings: StageTimings,
+    /// Clock of the stage timings (`None`: wall clock).
+    stage_clock: Option<fn() -> Duration>,
+}
+
+/// A stage's start on the solver's clock.
+#[derive(Clone, Copy)]
+enum Stamp {
+    Wall(Instant),
+    Custom(fn() -> Duration, Duration),
+}
+
+impl Stamp {
+    fn elapsed(self) -> Duration {
+        match self {
+            Stamp::Wall(t) => t.elapsed(),
+            Stamp::Custom(f, t) => f().saturating_sub(t),
+        }
+    }
 }
 
 impl FluidSolver {
@@ -101,43 +121,68 @@ impl FluidSolver {
             forces: ForceScratch::new(d.len()),
             projection: Projection::new(d),
             zero_row: vec![0.0; sd.nx.max(d.nx + 1)],
+            diffuse_rows: vec![1; sd.ny * sd.nz],
             timings: StageTimings::default(),
+            stage_clock: None,
         })
     }
 
     /// Advances the fire by `dt` seconds (Lie splitting, [P17] §5).
     pub fn step(&mut self, dt: f32) {
-        let t = Instant::now();
+        let t = self.stamp();
         self.apply_emitters(dt);
         self.timings.emitters = t.elapsed();
         self.debug_check("emitters");
 
-        let t = Instant::now();
+        let t = self.stamp();
         self.advect_velocity(dt);
         self.timings.advect_velocity = t.elapsed();
         self.debug_check("advect velocity");
 
-        let t = Instant::now();
+        let t = self.stamp();
         self.add_forces(dt);
         self.timings.forces = t.elapsed();
         self.debug_check("forces");
 
-        let t = Instant::now();
+        let t = self.stamp();
         self.project();
         self.timings.project = t.elapsed();
         self.debug_check("project");
 
-        let t = Instant::now();
+        let t = self.stamp();
         self.advect_scalars(dt);
         self.timings.advect_scalars = t.elapsed();
         self.debug_check("advect scalars");
 
-        let t = Instant::now();
+        let t = self.stamp();
         self.diffuse_and_cool(dt);
         self.timings.diffuse_cool = t.elapsed();
         self.debug_check("diffuse and cool");
 
         self.time += dt;
+    }
+
+    fn stamp(&self) -> Stamp {
+        match self.stage_clock {
+            Some(f) => Stamp::Custom(f, f()),
+            None => Stamp::Wall(Instant::now()),
+        }
+    }
+
+    /// Times the stages with `clock` instead of the wall clock (e.g. the
+    /// thread's CPU time, which a loaded machine disturbs less); `None` restores
+    /// the wall clock.
+    pub fn set_stage_clock(&mut self, clock: Option<fn() -> Duration>) {
+        self.stage_clock = clock;
+    }
+
+    /// Active scalar tiles of the last step and the total (equal when the
+    /// whole grid was computed).
+    pub fn active_tiles(&self) -> (usize, usize) {
+        match self.scalar_scratch.activity() {
+            Some(a) => (a.active_count(), a.active.len()),
+            None => (1, 1),
+        }
     }
 
     fn apply_emitters(&mut self, dt: f32) {
@@ -196,6 +241,8 @@ impl FluidSolver {
         centre_velocity(&self.vel, self.domain.dims, &mut self.centred);
         let lay = Layout::new(self.domain.scalar_dims(), self.domain.scalar_dx(), Vec3::splat(0.5));
         let tv = TraceVelocity::new(&self.centred, self.domain.dims, self.domain.dx);
+        let p = &self.params;
+        self.scalar_scratch.quiet_eps = if p.sparse { [p.sparse_temperature, p.sparse_smoke] } else { [0.0; 2] };
         advect_pair(
             tv,
             lay,
@@ -217,6 +264,14 @@ impl FluidSolver {
         let h = self.domain.scalar_dx();
         let n = diffusion_substeps(self.params.alpha, dt, h);
         let sub = dt / n as f32;
+        // Rows far from every active tile hold zeros: only their sources remain.
+        let rows_on = match self.scalar_scratch.activity() {
+            Some(act) => {
+                act.rows_near_active(sd, n as usize, &mut self.diffuse_rows);
+                Some(&self.diffuse_rows[..])
+            }
+            None => None,
+        };
         for s in 0..n {
             let last = s + 1 == n;
             let c = ScalarPass {
@@ -227,7 +282,7 @@ impl FluidSolver {
             let heat = if last { Some(&mut self.heat_src[..]) } else { None };
             let smoke =
                 if last { Some((&self.smoke[..], &mut self.smoke_tmp[..], &mut self.smoke_src[..])) } else { None };
-            scalar_pass(&self.temp, &mut self.temp_tmp, heat, smoke, sd, c, &self.zero_row);
+            scalar_pass(&self.temp, &mut self.temp_tmp, heat, smoke, sd, c, &self.zero_row, rows_on);
             std::mem::swap(&mut self.temp, &mut self.temp_tmp);
         }
         std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);

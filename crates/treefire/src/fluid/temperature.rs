@@ -18,6 +18,12 @@ pub const MAX_DIFFUSION_NUMBER: f32 = 1.0 / 6.0;
 /// Temperature excesses smaller than this are set to exactly 0. K.
 pub const FLUSH_KELVIN: f32 = 1e-6;
 
+/// Smoke densities smaller than this are set to exactly 0 (unitless; a fire
+/// emitter adds ~1 per second). Without it MacCormack's interpolation leaves a
+/// tail of ever smaller (down to denormal) smoke along every streamline, which
+/// keeps the tiles of the fused advection busy for nothing.
+pub const FLUSH_SMOKE: f32 = 1e-9;
+
 /// Substeps needed so that each explicit diffusion step has r ≤ 1/6.
 pub fn diffusion_substeps(alpha: f32, dt: f32, dx: f32) -> u32 {
     let r = alpha * dt / (dx * dx);
@@ -54,6 +60,11 @@ pub struct ScalarPass {
 /// ΔT_out = cool(ΔT_in + r·(Σ neighbours − 6ΔT_in)) + s_T (zero ghosts).
 /// When `smoke` is given (the last pass), also S_out = max(S_in + s_S, 0),
 /// and both source buffers are consumed (reset to 0).
+///
+/// `rows_on`: one flag per row (j, k); a row flagged 0 must have ΔT_in = 0
+/// and S_in = 0 on it and on its four neighbour rows (inactive tiles), so its
+/// result is the source alone and the stencil is skipped (bit-identical).
+#[allow(clippy::too_many_arguments)]
 pub fn scalar_pass(
     t_in: &[f32],
     t_out: &mut [f32],
@@ -62,7 +73,9 @@ pub fn scalar_pass(
     d: Dims,
     c: ScalarPass,
     zero: &[f32],
+    rows_on: Option<&[u8]>,
 ) {
+    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k] != 0);
     let slab = d.slab();
     // Diffusion alone in the stencil loop (branch-free, vectorises); cooling,
     // the flush and the heat source in a second sweep over the row.
@@ -83,6 +96,11 @@ pub fn scalar_pass(
             |(k, (out, src))| {
                 for j in 0..d.ny {
                     let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
+                    if !on(j, k) {
+                        o.copy_from_slice(s);
+                        s.fill(0.0);
+                        continue;
+                    }
                     row_apply(o, rows(t_in, d, j, k, zero), zero, op);
                     for (o, s) in o.iter_mut().zip(s.iter_mut()) {
                         *o = finish(*o) + *s;
@@ -94,18 +112,37 @@ pub fn scalar_pass(
         None => t_out[..d.len()].par_chunks_mut(slab).enumerate().for_each(|(k, out)| {
             for j in 0..d.ny {
                 let o = &mut out[j * d.nx..(j + 1) * d.nx];
+                if !on(j, k) {
+                    o.fill(0.0);
+                    continue;
+                }
                 row_apply(o, rows(t_in, d, j, k, zero), zero, op);
                 o.iter_mut().for_each(|v| *v = finish(*v));
             }
         }),
     }
     if let Some((s_in, s_out, src)) = smoke {
-        s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).for_each(|((o, i), s)| {
-            for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
-                *o = (i + *s).max(0.0);
-                *s = 0.0;
-            }
-        });
+        // NaN maps to 0 as `max(0.0)` did before the flush.
+        let flush = |v: f32| if v >= FLUSH_SMOKE { v } else { 0.0 };
+        s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).enumerate().for_each(
+            |(k, ((o, i), s))| {
+                for j in 0..d.ny {
+                    let r = j * d.nx..(j + 1) * d.nx;
+                    let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);
+                    if on(j, k) {
+                        for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
+                            *o = flush(i + *s);
+                            *s = 0.0;
+                        }
+                    } else {
+                        for (o, s) in o.iter_mut().zip(s.iter_mut()) {
+                            *o = flush(*s);
+                            *s = 0.0;
+                        }
+                    }
+                }
+            },
+        );
     }
 }
 

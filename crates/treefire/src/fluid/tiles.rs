@@ -1,0 +1,280 @@
+//! Activity tiles of the scalar grid: blocks of `TILE`³ samples that the fused
+//! T/S advection (and the diffusion after it) computes, the others being
+//! written as exactly 0 (ambient air, no smoke).
+//!
+//! A tile is *quiet* when every sample of both fields is within the quiet
+//! threshold of 0 (exactly 0 for the dense solver; `fire.sparse_temperature`
+//! / `fire.sparse_smoke` with active tiles). A tile is *active* when some
+//! sample's backward trace, with the eight samples it interpolates from, can
+//! reach a non-quiet tile. An inactive tile's MacCormack result is then 0
+//! (every value it reads is quiet), so it is written as 0 without tracing.
+//!
+//! The reach is bounded per tile, not with the largest speed of the box: a
+//! plume moves at metres per second while the air a metre away moves at
+//! centimetres per second, and a global bound would make the whole ring of
+//! slow air around the plume active. For a sample x of tile X the backward
+//! foot is x − d_b(x), with d_b interpolated from the RK2 displacements
+//! d_b(c) = dt·u(c − ½dt·u(c)) at the velocity centres c within one velocity
+//! cell of x (see `trace`); u there is interpolated from nodes within one cell
+//! of the midpoint, which is within ½dt·V of c (V the largest speed). So
+//! |d_b(x)| ≤ dt·max|u| over the nodes within 2 + ½dt·V/dx velocity cells of
+//! X: the largest node speed per tile, dilated by that radius, bounds the
+//! reach of every tile.
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::grid::Dims;
+
+/// Edge of the activity tiles, in samples.
+pub const TILE: usize = 8;
+
+/// Reach used when a bound is not finite (every tile active).
+const FAR: u8 = u8::MAX;
+
+/// The activity flags and their scratch, one value per tile, sized once.
+#[derive(Debug, Clone)]
+pub struct TileActivity {
+    /// Tile dims.
+    pub tiles: Dims,
+    /// 1 when every sample of the tile is quiet.
+    pub quiet: Vec<u8>,
+    /// 1 when the tile is computed.
+    pub active: Vec<u8>,
+    /// Chebyshev distance (tiles) to the nearest non-quiet tile, capped.
+    dist: Vec<u8>,
+    /// Per tile: how many tiles a trace starting there may cross.
+    reach: Vec<u8>,
+    /// Per tile: largest squared node speed, then dilated.
+    speed: Vec<f32>,
+    /// Dilation scratch.
+    tmp: Vec<f32>,
+}
+
+/// Tile dims of a grid of `d` samples.
+pub fn tile_dims(d: Dims) -> Dims {
+    Dims::new(d.nx.div_ceil(TILE), d.ny.div_ceil(TILE), d.nz.div_ceil(TILE))
+}
+
+impl TileActivity {
+    /// Buffers for a grid of `d` samples.
+    pub fn for_grid(d: Dims) -> Self {
+        let t = tile_dims(d);
+        let n = t.len();
+        Self {
+            tiles: t,
+            quiet: vec![0; n],
+            active: vec![0; n],
+            dist: vec![0; n],
+            reach: vec![0; n],
+            speed: vec![0.0; n],
+            tmp: vec![0.0; n],
+        }
+    }
+
+    /// True when sized for a grid of `d` samples.
+    pub fn fits(&self, d: Dims) -> bool {
+        self.tiles == tile_dims(d) && self.active.len() == tile_dims(d).len()
+    }
+
+    /// Number of active tiles (for reports).
+    pub fn active_count(&self) -> usize {
+        self.active.iter().filter(|&&a| a != 0).count()
+    }
+
+    /// Flags in `out` (one per row (j, k) of the grid of `d` samples) the rows
+    /// within `n` samples in y and z of an active tile; the others are 0 in
+    /// both fields after the advection and stay 0 under `n` diffusion sweeps.
+    pub fn rows_near_active(&self, d: Dims, n: usize, out: &mut [u8]) {
+        let t = self.tiles;
+        let row_active = |ty: usize, tz: usize| self.active[t.idx(0, ty, tz)..t.idx(0, ty, tz) + t.nx].contains(&1);
+        out[..d.ny * d.nz].par_chunks_mut(d.ny).enumerate().for_each(|(k, o)| {
+            let (tz0, tz1) = (k.saturating_sub(n) / TILE, ((k + n).min(d.nz - 1)) / TILE);
+            for (j, o) in o.iter_mut().enumerate() {
+                let (ty0, ty1) = (j.saturating_sub(n) / TILE, ((j + n).min(d.ny - 1)) / TILE);
+                *o = u8::from((tz0..=tz1).any(|tz| (ty0..=ty1).any(|ty| row_active(ty, tz))));
+            }
+        });
+    }
+
+    /// Marks quiet and active tiles of the fields `a`, `b` (dims `d`, samples
+    /// at `(i + offset)·h`) for a backward trace over `dt` through `tv`
+    /// (velocity centres at `(c + ½)·dx`). `eps` are the quiet thresholds of
+    /// `a` and `b` (0 for exact).
+    #[allow(clippy::too_many_arguments)]
+    pub fn mark(
+        &mut self,
+        a: &[f32],
+        b: &[f32],
+        d: Dims,
+        h: f32,
+        offset: Vec3A,
+        vel: &[Vec3A],
+        vd: Dims,
+        dx: f32,
+        dt: f32,
+        eps: [f32; 2],
+    ) {
+        let t = self.tiles;
+        mark_quiet(a, b, d, eps, &mut self.quiet[..t.len()]);
+        chebyshev_distance(&self.quiet, t, &mut self.dist);
+        self.local_reach(h, offset, vel, vd, dx, dt);
+        let (dist, reach) = (&self.dist, &self.reach);
+        self.active.par_iter_mut().zip(dist.par_iter().zip(reach.par_iter())).for_each(|(a, (&d, &r))| {
+            *a = u8::from(r == FAR || d <= r);
+        });
+    }
+
+    /// Fills `reach` with the per-tile bound of the module doc.
+    #[allow(clippy::too_many_arguments)]
+    fn local_reach(&mut self, h: f32, offset: Vec3A, vel: &[Vec3A], vd: Dims, dx: f32, dt: f32) {
+        let t = self.tiles;
+        let speed = &mut self.speed[..t.len()];
+        speed.fill(0.0);
+        // Node → tile along each axis: field coordinate of the centre / TILE.
+        let c = dx / h;
+        let to_tile = |n: usize, off: f32, nt: usize| {
+            let f = (n as f32 + 0.5) * c - off;
+            ((f.max(0.0) as usize) / TILE).min(nt - 1)
+        };
+        for kc in 0..vd.nz {
+            let tk = to_tile(kc, offset.z, t.nz);
+            for jc in 0..vd.ny {
+                let tj = to_tile(jc, offset.y, t.ny);
+                let row = &vel[vd.idx(0, jc, kc)..vd.idx(0, jc, kc) + vd.nx];
+                for (ic, v) in row.iter().enumerate() {
+                    let q = t.idx(to_tile(ic, offset.x, t.nx), tj, tk);
+                    // NaN propagates as "not ≤": kept as NaN via max with the comparison below.
+                    let s = v.length_squared();
+                    if !(s <= speed[q]) {
+                        speed[q] = s;
+                    }
+                }
+            }
+        }
+        let vmax = speed.iter().fold(0.0f32, |m, &s| if s > m || s.is_nan() { s } else { m }).sqrt();
+        let r1 = (0.5 * dt.abs() * vmax / dx + 2.0) * c / TILE as f32;
+        if !r1.is_finite() {
+            self.reach.fill(FAR);
+            return;
+        }
+        let r1 = r1.ceil() as usize + 1;
+        dilate_max(speed, &mut self.tmp, t, r1);
+        let scale = dt.abs() / h;
+        for (r, &s) in self.reach.iter_mut().zip(speed.iter()) {
+            let cells = scale * s.sqrt() + 2.0;
+            *r = if cells.is_finite() { (cells / TILE as f32).ceil().min((FAR - 1) as f32) as u8 } else { FAR };
+        }
+    }
+}
+
+/// quiet[tile] = 1 when every sample of the tile has |a| ≤ eps[0] and
+/// |b| ≤ eps[1] (NaN is never quiet).
+fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
+    let t = tile_dims(d);
+    quiet.par_chunks_mut(t.slab()).enumerate().for_each(|(tk, qs)| {
+        qs.fill(1);
+        for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
+            for j in 0..d.ny {
+                let r = d.idx(0, j, k)..d.idx(0, j, k) + d.nx;
+                for (ti, (ca, cb)) in a[r.clone()].chunks(TILE).zip(b[r].chunks(TILE)).enumerate() {
+                    let loud = ca.iter().any(|&v| !(v.abs() <= eps[0])) || cb.iter().any(|&v| !(v.abs() <= eps[1]));
+                    if loud {
+                        qs[ti + t.nx * (j / TILE)] = 0;
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// Chebyshev (L∞) distance in tiles from each tile to the nearest non-quiet
+/// one, capped at 254 (separable: the L∞ distance is the max over axes, so
+/// three 1D min-max passes give it exactly).
+fn chebyshev_distance(quiet: &[u8], t: Dims, dist: &mut [u8]) {
+    let cap = (FAR - 1) as usize;
+    for (d, &q) in dist.iter_mut().zip(quiet) {
+        *d = if q == 0 { 0 } else { cap as u8 };
+    }
+    let (nx, ny, nz) = (t.nx, t.ny, t.nz);
+    let mut line = [0u8; 256];
+    let mut pass = |n: usize, stride: usize, starts: &mut dyn Iterator<Item = usize>| {
+        for s in starts {
+            for (i, l) in line[..n].iter_mut().enumerate() {
+                *l = dist[s + i * stride];
+            }
+            for i in 0..n {
+                let mut best = cap;
+                for (j, &l) in line[..n].iter().enumerate() {
+                    best = best.min((l as usize).max(i.abs_diff(j)));
+                }
+                dist[s + i * stride] = best as u8;
+            }
+        }
+    };
+    pass(nx, 1, &mut (0..ny * nz).map(|r| r * nx));
+    pass(ny, nx, &mut (0..nx * nz).map(|r| (r % nx) + (r / nx) * nx * ny));
+    pass(nz, nx * ny, &mut (0..nx * ny));
+}
+
+/// In-place max filter of radius `r` tiles (a box), three separable passes.
+fn dilate_max(f: &mut [f32], tmp: &mut [f32], t: Dims, r: usize) {
+    let (nx, ny, nz) = (t.nx, t.ny, t.nz);
+    let mut pass = |f: &mut [f32], n: usize, stride: usize, lines: usize, start: &dyn Fn(usize) -> usize| {
+        for l in 0..lines {
+            let s = start(l);
+            for i in 0..n {
+                let (lo, hi) = (i.saturating_sub(r), (i + r).min(n - 1));
+                let mut m = 0.0f32;
+                for j in lo..=hi {
+                    let v = f[s + j * stride];
+                    if !(v <= m) {
+                        m = v;
+                    }
+                }
+                tmp[s + i * stride] = m;
+            }
+        }
+        f.copy_from_slice(&tmp[..f.len()]);
+    };
+    pass(f, nx, 1, ny * nz, &|l| l * nx);
+    pass(f, ny, nx, nx * nz, &|l| (l % nx) + (l / nx) * nx * ny);
+    pass(f, nz, nx * ny, nx * ny, &|l| l);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_is_chebyshev() {
+        let t = Dims::new(5, 4, 3);
+        let mut quiet = vec![1u8; t.len()];
+        quiet[t.idx(1, 1, 1)] = 0;
+        let mut dist = vec![0u8; t.len()];
+        chebyshev_distance(&quiet, t, &mut dist);
+        for k in 0..3usize {
+            for j in 0..4usize {
+                for i in 0..5usize {
+                    let e = i.abs_diff(1).max(j.abs_diff(1)).max(k.abs_diff(1));
+                    assert_eq!(dist[t.idx(i, j, k)] as usize, e, "({i},{j},{k})");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn all_quiet_grid_is_inactive_and_nan_is_loud() {
+        let d = Dims::new(16, 16, 16);
+        let vd = Dims::new(8, 8, 8);
+        let vel = vec![Vec3A::new(1.0, 0.0, 0.0); vd.len()];
+        let mut a = vec![0.0f32; d.len()];
+        let b = vec![0.0f32; d.len()];
+        let mut act = TileActivity::for_grid(d);
+        act.mark(&a, &b, d, 0.1, Vec3A::splat(0.5), &vel, vd, 0.2, 0.01, [0.0; 2]);
+        assert_eq!(act.active_count(), 0);
+        a[5] = f32::NAN;
+        act.mark(&a, &b, d, 0.1, Vec3A::splat(0.5), &vel, vd, 0.2, 0.01, [0.0; 2]);
+        assert!(act.active[0] == 1);
+    }
+}
