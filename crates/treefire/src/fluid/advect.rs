@@ -259,13 +259,14 @@ fn advect_pair_impl<const Z: bool>(
     // Activity tiles (zero-ghost scalars only; see `tiles` for the reach bound).
     let tiles = tile_dims(d);
     let eps = s.quiet_eps;
-    let act = match &mut s.tiles {
+    let (act, dirty) = match &mut s.tiles {
         Some(t) if Z && t.fits(d) => {
             t.mark(a, b, d, lay.h, Vec3A::from(lay.offset), tv.vel, td, tv.dx, dt, eps);
-            Some(&t.active[..])
+            (Some(&t.active[..]), Some(&mut t.hat_dirty))
         }
-        _ => None,
+        _ => (None, None),
     };
+    let dirty_old = dirty.as_deref().map(|v| &v[..]);
     // RK2 displacements, only on the trace rows that active tiles interpolate from.
     match act {
         Some(active) => {
@@ -280,6 +281,12 @@ fn advect_pair_impl<const Z: bool>(
     let is_active = |j: usize, k: usize, seg: usize| {
         act.is_none_or(|a| a[seg + tiles.nx * (j / TILE + tiles.ny * (k / TILE))] != 0)
     };
+    let tile_row = |j: usize, k: usize| {
+        let r = tiles.nx * (j / TILE + tiles.ny * (k / TILE));
+        r..r + tiles.nx
+    };
+    let row_active = |j: usize, k: usize| act.is_none_or(|a| a[tile_row(j, k)].contains(&1));
+    let row_dirty = |j: usize, k: usize| dirty_old.is_none_or(|a| a[tile_row(j, k)].contains(&1));
     let (back, fwd) = (&s.back[..td.len()], &s.fwd[..td.len()]);
     let [ha, hb] = &mut s.hat;
     let (ba, bb, ha, hb) = (&mut s.bounds_a[..n], &mut s.bounds_b[..n], &mut ha[..n], &mut hb[..n]);
@@ -293,12 +300,18 @@ fn advect_pair_impl<const Z: bool>(
         .for_each(|(k, (((bas, bbs), (has, hbs)), row))| {
             for j in 0..d.ny {
                 let r0 = j * d.nx;
+                if !row_active(j, k) && !row_dirty(j, k) {
+                    continue;
+                }
                 let mut blended = false;
                 for seg in 0..tiles.nx {
                     let (i0, i1) = (seg * TILE, ((seg + 1) * TILE).min(d.nx));
                     if !is_active(j, k, seg) {
-                        has[r0 + i0..r0 + i1].fill(0.0);
-                        hbs[r0 + i0..r0 + i1].fill(0.0);
+                        // φ̂ is 0 here; only a tile active when φ̂ was last written needs the fill.
+                        if dirty_old.is_none_or(|v| v[seg + tiles.nx * (j / TILE + tiles.ny * (k / TILE))] != 0) {
+                            has[r0 + i0..r0 + i1].fill(0.0);
+                            hbs[r0 + i0..r0 + i1].fill(0.0);
+                        }
                         continue;
                     }
                     if !blended {
@@ -318,6 +331,9 @@ fn advect_pair_impl<const Z: bool>(
                 }
             }
         });
+    if let (Some(a), Some(d)) = (act, dirty) {
+        d.copy_from_slice(a);
+    }
     let (ba, bb, ha, hb) = (&*ba, &*bb, &*ha, &*hb);
     // Pass 2: sample φ̂ at the head, MacCormack correction, Selle limiter.
     // Where both limiter ranges are a single value (quiet, ambient air: most
@@ -330,6 +346,11 @@ fn advect_pair_impl<const Z: bool>(
         .for_each(|(k, ((ao, bo), row))| {
             for j in 0..d.ny {
                 let r0 = j * d.nx;
+                if !row_active(j, k) {
+                    ao[r0..r0 + d.nx].fill(0.0);
+                    bo[r0..r0 + d.nx].fill(0.0);
+                    continue;
+                }
                 let mut blended = false;
                 for seg in 0..tiles.nx {
                     let (i0, i1) = (seg * TILE, ((seg + 1) * TILE).min(d.nx));
@@ -375,6 +396,10 @@ pub fn advect_velocity(tv: TraceVelocity, dt: f32, src: &MacVelocity, dst: &mut 
         s.hat[0].resize(faces, 0.0);
     }
     rk2_displacements(tv, dt, &mut s.back, &mut s.fwd);
+    // φ̂ of field a is overwritten here: a later tiled pass must refill it.
+    if let Some(t) = &mut s.tiles {
+        t.hat_dirty.fill(1);
+    }
     for axis in 0..3 {
         let (a, out) = (src.component(axis), dst.component_mut(axis));
         match axis {

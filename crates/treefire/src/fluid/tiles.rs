@@ -41,6 +41,9 @@ pub struct TileActivity {
     pub quiet: Vec<u8>,
     /// 1 when the tile is computed.
     pub active: Vec<u8>,
+    /// 1 when the advection's φ̂ scratch may hold non-zero values in the tile
+    /// (it was active when φ̂ was last written); inactive clean tiles need no fill.
+    pub hat_dirty: Vec<u8>,
     /// Chebyshev distance (tiles) to the nearest non-quiet tile, capped.
     dist: Vec<u8>,
     /// Per tile: how many tiles a trace starting there may cross.
@@ -49,6 +52,8 @@ pub struct TileActivity {
     speed: Vec<f32>,
     /// Dilation scratch.
     tmp: Vec<f32>,
+    /// Tile index of each velocity node along x, y, z (refilled per call).
+    node_tile: [Vec<usize>; 3],
 }
 
 /// Tile dims of a grid of `d` samples.
@@ -65,10 +70,12 @@ impl TileActivity {
             tiles: t,
             quiet: vec![0; n],
             active: vec![0; n],
+            hat_dirty: vec![1; n],
             dist: vec![0; n],
             reach: vec![0; n],
             speed: vec![0.0; n],
             tmp: vec![0.0; n],
+            node_tile: [Vec::new(), Vec::new(), Vec::new()],
         }
     }
 
@@ -131,23 +138,25 @@ impl TileActivity {
         let t = self.tiles;
         let speed = &mut self.speed[..t.len()];
         speed.fill(0.0);
-        // Node → tile along each axis: field coordinate of the centre / TILE.
+        // Node → tile along each axis: field coordinate of the centre / TILE
+        // (the tables only allocate on the first call for a grid).
         let c = dx / h;
-        let to_tile = |n: usize, off: f32, nt: usize| {
-            let f = (n as f32 + 0.5) * c - off;
-            ((f.max(0.0) as usize) / TILE).min(nt - 1)
-        };
+        let (vn, tn, off) = ([vd.nx, vd.ny, vd.nz], [t.nx, t.ny, t.nz], [offset.x, offset.y, offset.z]);
+        for a in 0..3 {
+            let tab = &mut self.node_tile[a];
+            tab.clear();
+            tab.extend((0..vn[a]).map(|n| ((((n as f32 + 0.5) * c - off[a]).max(0.0) as usize) / TILE).min(tn[a] - 1)));
+        }
+        let [tx, ty, tz] = &self.node_tile;
         for kc in 0..vd.nz {
-            let tk = to_tile(kc, offset.z, t.nz);
             for jc in 0..vd.ny {
-                let tj = to_tile(jc, offset.y, t.ny);
+                let base = t.idx(0, ty[jc], tz[kc]);
                 let row = &vel[vd.idx(0, jc, kc)..vd.idx(0, jc, kc) + vd.nx];
-                for (ic, v) in row.iter().enumerate() {
-                    let q = t.idx(to_tile(ic, offset.x, t.nx), tj, tk);
-                    // NaN propagates as "not ≤": kept as NaN via max with the comparison below.
+                for (v, &ti) in row.iter().zip(tx) {
                     let s = v.length_squared();
-                    if !(s <= speed[q]) {
-                        speed[q] = s;
+                    // NaN is kept (a NaN speed makes every tile active below).
+                    if !(s <= speed[base + ti]) {
+                        speed[base + ti] = s;
                     }
                 }
             }
@@ -177,11 +186,12 @@ fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
         for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
             for j in 0..d.ny {
                 let r = d.idx(0, j, k)..d.idx(0, j, k) + d.nx;
-                for (ti, (ca, cb)) in a[r.clone()].chunks(TILE).zip(b[r].chunks(TILE)).enumerate() {
-                    let loud = ca.iter().any(|&v| !(v.abs() <= eps[0])) || cb.iter().any(|&v| !(v.abs() <= eps[1]));
-                    if loud {
-                        qs[ti + t.nx * (j / TILE)] = 0;
-                    }
+                let q = &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)];
+                for (q, (ca, cb)) in q.iter_mut().zip(a[r.clone()].chunks(TILE).zip(b[r].chunks(TILE))) {
+                    // Branch-free over the chunk (vectorises); NaN is loud.
+                    let loud = ca.iter().fold(false, |l, &v| l | !(v.abs() <= eps[0]))
+                        | cb.iter().fold(false, |l, &v| l | !(v.abs() <= eps[1]));
+                    *q &= u8::from(!loud);
                 }
             }
         }

@@ -1,0 +1,106 @@
+//! Active tiles (docs/physics.md "Active tiles"): the per-tile trace reach is
+//! exact (bit-identical to computing every sample) in a flow that is fast in
+//! one place and slow elsewhere, and the sparse fire solver agrees with the
+//! dense one on a plume.
+
+use treefire::fluid::advect::{advect_pair, AdvectScratch, Layout, TraceVelocity};
+use treefire::fluid::{Dims, Emitter, FireEmitter, FluidDomain, FluidSolver};
+use treefire::glam::{Vec3, Vec3A};
+use treefire::params::{FluidParams, SimulationParams};
+
+#[test]
+fn local_reach_is_exact_in_a_fast_jet() {
+    // Scalars at 2× the velocity resolution, as in the solver. A narrow jet
+    // moves 3 cells per step; the rest of the air moves 0.05 cells per step.
+    let (n, up) = (96usize, 2usize);
+    let (d, vd) = (Dims::new(n, n, n), Dims::new(n / up, n / up, n / up));
+    let h = 1.0 / n as f32;
+    let dx = h * up as f32;
+    let dt = 0.01;
+    let vel: Vec<Vec3A> = (0..vd.len())
+        .map(|q| {
+            let m = vd.nx;
+            let p = (Vec3::new((q % m) as f32, ((q / m) % m) as f32, (q / (m * m)) as f32) + 0.5) * dx;
+            let r = ((p.x - 0.5).powi(2) + (p.z - 0.5).powi(2)).sqrt();
+            let jet = if r < 0.1 { 3.0 * h / dt } else { 0.0 };
+            Vec3A::new(0.05 * h / dt, jet + 0.02 * h / dt, -0.03 * h / dt)
+        })
+        .collect();
+    let pos = |q: usize| (Vec3::new((q % n) as f32, ((q / n) % n) as f32, (q / (n * n)) as f32) + 0.5) * h;
+    let a0: Vec<f32> =
+        (0..d.len()).map(|q| if (pos(q) - Vec3::new(0.5, 0.2, 0.5)).length() < 0.08 { 500.0 } else { 0.0 }).collect();
+    let b0: Vec<f32> =
+        (0..d.len()).map(|q| if (pos(q) - Vec3::new(0.2, 0.6, 0.3)).length() < 0.06 { 1.0 } else { 0.0 }).collect();
+    let tv = TraceVelocity::new(&vel, vd, dx);
+    let lay = Layout::new(d, h, Vec3::splat(0.5));
+    let run = |mut s: AdvectScratch| {
+        let (mut a, mut b) = (a0.clone(), b0.clone());
+        let (mut a2, mut b2) = (vec![0.0; d.len()], vec![0.0; d.len()]);
+        let mut active = Vec::new();
+        for _ in 0..20 {
+            advect_pair(tv, lay, dt, &a, &b, &mut a2, &mut b2, &mut s, true);
+            std::mem::swap(&mut a, &mut a2);
+            std::mem::swap(&mut b, &mut b2);
+            active.push(s.activity().map_or(1.0, |t| t.active_count() as f64 / t.active.len() as f64));
+        }
+        (a, b, active)
+    };
+    let tiled = run(AdvectScratch::for_grids(d, vd));
+    let full = run(AdvectScratch::without_tiles(d.len()));
+    let mean = tiled.2.iter().sum::<f64>() / tiled.2.len() as f64;
+    println!("active tiles: mean {:.1} %", 100.0 * mean);
+    assert!(tiled.0.iter().any(|&v| v > 1.0) && tiled.1.iter().any(|&v| v > 0.1), "blobs vanished");
+    assert!(mean < 0.5, "the local reach should leave most tiles inactive: {mean}");
+    assert!(tiled.0 == full.0 && tiled.1 == full.1, "tiled pass differs from the full pass");
+}
+
+fn plume(sparse: bool, steps: usize) -> (FluidSolver, f64) {
+    let p = FluidParams { velocity_resolution: 32, sparse, ..Default::default() };
+    let domain = FluidDomain::explicit(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(2.0, 2.0, 2.0), &p).unwrap();
+    let fire = Emitter::Fire(FireEmitter {
+        position: Vec3::new(0.1, 0.25, -0.05),
+        radius: 0.15,
+        temperature: 1000.0,
+        speed: 1.5,
+        smoke_rate: 1.0,
+        start: 0.0,
+        end: 1e9,
+    });
+    let mut s = FluidSolver::new(domain, &p, &SimulationParams::default(), vec![fire]).unwrap();
+    let mut active = 0.0;
+    for _ in 0..steps {
+        s.step(0.03);
+        let (a, n) = s.active_tiles();
+        active += a as f64 / n as f64;
+    }
+    (s, active / steps as f64)
+}
+
+#[test]
+fn sparse_and_dense_solvers_agree_on_a_plume() {
+    let steps = 80;
+    let (dense, act_d) = plume(false, steps);
+    let (sparse, act_s) = plume(true, steps);
+    let (td, ts) = (dense.temperature_excess(), sparse.temperature_excess());
+    let t_max = td.iter().fold(0.0f32, |m, &v| m.max(v));
+    let dt_max = td.iter().zip(ts).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    let (sd, ss) = (dense.smoke(), sparse.smoke());
+    let s_max = sd.iter().fold(0.0f32, |m, &v| m.max(v));
+    let ds_max = sd.iter().zip(ss).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    let (ud, us) = (dense.speed(), sparse.speed());
+    let u_max = ud.iter().fold(0.0f32, |m, &v| m.max(v));
+    let du_max = ud.iter().zip(&us).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    println!(
+        "after {steps} steps: max|dT|/maxT = {:.3e}, max|dS|/maxS = {:.3e}, max|d|u||/max|u| = {:.3e}; \
+         active tiles dense {:.1} %, sparse {:.1} %",
+        dt_max / t_max,
+        ds_max / s_max,
+        du_max / u_max,
+        100.0 * act_d,
+        100.0 * act_s
+    );
+    assert!(t_max > 100.0, "no plume: max dT {t_max}");
+    assert!(dt_max / t_max < 0.01, "temperature differs by {} of its peak", dt_max / t_max);
+    assert!(ds_max / s_max < 0.01, "smoke differs by {} of its peak", ds_max / s_max);
+    assert!(act_s <= act_d, "sparse stepped more tiles ({act_s}) than dense ({act_d})");
+}
