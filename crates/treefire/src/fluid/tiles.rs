@@ -155,7 +155,7 @@ impl TileActivity {
                 for (v, &ti) in row.iter().zip(tx) {
                     let s = v.length_squared();
                     // NaN is kept (a NaN speed makes every tile active below).
-                    if !(s <= speed[base + ti]) {
+                    if s > speed[base + ti] || s.is_nan() {
                         speed[base + ti] = s;
                     }
                 }
@@ -177,6 +177,12 @@ impl TileActivity {
     }
 }
 
+/// True when `v` is not within `eps` of 0 (NaN included).
+#[inline(always)]
+fn loud(v: f32, eps: f32) -> bool {
+    v.abs() > eps || v.is_nan()
+}
+
 /// quiet[tile] = 1 when every sample of the tile has |a| ≤ eps[0] and
 /// |b| ≤ eps[1] (NaN is never quiet).
 fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
@@ -189,8 +195,8 @@ fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
                 let q = &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)];
                 for (q, (ca, cb)) in q.iter_mut().zip(a[r.clone()].chunks(TILE).zip(b[r].chunks(TILE))) {
                     // Branch-free over the chunk (vectorises); NaN is loud.
-                    let loud = ca.iter().fold(false, |l, &v| l | !(v.abs() <= eps[0]))
-                        | cb.iter().fold(false, |l, &v| l | !(v.abs() <= eps[1]));
+                    let loud = ca.iter().fold(false, |l, &v| l | loud(v, eps[0]))
+                        | cb.iter().fold(false, |l, &v| l | loud(v, eps[1]));
                     *q &= u8::from(!loud);
                 }
             }
@@ -238,7 +244,7 @@ fn dilate_max(f: &mut [f32], tmp: &mut [f32], t: Dims, r: usize) {
                 let mut m = 0.0f32;
                 for j in lo..=hi {
                     let v = f[s + j * stride];
-                    if !(v <= m) {
+                    if v > m || v.is_nan() {
                         m = v;
                     }
                 }
