@@ -271,8 +271,6 @@ pub struct FluidParams {
     pub sparse_temperature: f32,
     /// Quiet threshold of the smoke density for active tiles. Range [0, 1], default 1e-4.
     pub sparse_smoke: f32,
-    /// Quiet threshold of the air speed for active velocity tiles. m s⁻¹, range [0, 10], default 0.05.
-    pub sparse_speed: f32,
 }
 
 impl Default for FluidParams {
@@ -293,7 +291,6 @@ impl Default for FluidParams {
             sparse: true,
             sparse_temperature: 0.01,
             sparse_smoke: 1e-4,
-            sparse_speed: 0.05,
         }
     }
 }
@@ -315,7 +312,6 @@ impl FluidParams {
         check_count("fire.multigrid_cycles", self.multigrid_cycles as u64, 1, 100)?;
         c("sparse_temperature", self.sparse_temperature, 0.0, 10.0, "K")?;
         c("sparse_smoke", self.sparse_smoke, 0.0, 1.0, "")?;
-        c("sparse_speed", self.sparse_speed, 0.0, 10.0, "m s^-1")?;
         Ok(())
     }
 }
