@@ -213,6 +213,8 @@ fn chebyshev_distance(quiet: &[u8], t: Dims, dist: &mut [u8]) {
         *d = if q == 0 { 0 } else { cap as u8 };
     }
     let (nx, ny, nz) = (t.nx, t.ny, t.nz);
+    // At most 64 tiles per axis (256 velocity cells × 2 / 8, the parameter limits).
+    debug_assert!(nx.max(ny).max(nz) <= 256);
     let mut line = [0u8; 256];
     let mut pass = |n: usize, stride: usize, starts: &mut dyn Iterator<Item = usize>| {
         for s in starts {
