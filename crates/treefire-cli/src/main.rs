@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod bench_fire;
 mod bench_rods;
 mod plot;
+mod run_checkpoint;
 mod run_cmd;
 mod tree_cmd;
 mod validate_cmd;

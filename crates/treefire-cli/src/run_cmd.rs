@@ -6,12 +6,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use treefire::export::write_atomic;
-use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W, METRICS_HEADER};
+use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W};
 use treefire::scene::Scene;
 use treefire::world::World;
 use treefire::world_builder::default_scene;
 
-#[derive(Args)]
+use crate::run_checkpoint::{metrics_csv, Checkpointer, Resume};
+
+#[derive(Args, Clone)]
 pub struct RunArgs {
     /// Scene file (TOML). Without it, the built-in default scene: a generated tree lit at its base.
     pub scene: Option<PathBuf>,
@@ -24,12 +26,17 @@ pub struct RunArgs {
     /// No progress lines on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub checkpoint: crate::run_checkpoint::CheckpointArgs,
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
-    let mut scene = match &args.scene {
-        Some(p) => Scene::load(p)?,
-        None => default_scene(),
+    let resume = Resume::load(&args.checkpoint, args.scene.as_deref())?;
+    let args = &resume.as_ref().map_or_else(|| args.clone(), |r| RunArgs { out: r.dir.clone(), ..args.clone() });
+    let mut scene = match (&resume, &args.scene) {
+        (Some(r), _) => r.scene.clone(),
+        (None, Some(p)) => Scene::load(p)?,
+        (None, None) => default_scene(),
     };
     if let Some(d) = args.duration {
         scene.simulation.duration = d;
@@ -59,12 +66,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
             world.fluid.domain().dims
         );
     }
-    let mut rows: Vec<MetricsRow> = vec![world.metrics()];
-    let mut csv = format!("{METRICS_HEADER}\n{}\n", rows[0].to_csv());
+    let mut rows: Vec<MetricsRow> = match &resume {
+        Some(r) => r.restore(&mut world, every, frames)?,
+        None => vec![world.metrics()],
+    };
+    let checkpointer = Checkpointer::new(&args.checkpoint, dt, frames, &args.out)?;
+    let mut csv = metrics_csv(&rows);
     write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
     let started = Instant::now();
     let mut last_report = Instant::now();
-    for f in 1..=frames {
+    for f in world.frame + 1..=frames {
         world.step(dt);
         if f % every == 0 || f == frames {
             let row = world.metrics();
@@ -86,6 +97,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 );
             }
         }
+        checkpointer.after_frame(f, &mut world, &scene, &rows)?;
     }
     let summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
     world.fluid.write_temperature_slice(&args.out.join("temperature_slice.png"), 600.0, 4)?;

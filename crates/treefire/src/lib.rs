@@ -13,6 +13,7 @@
 //! Crate layout: [`params`] (every parameter), [`tree`] (graph, importers,
 //! generator), [`rod`], [`mesh`], [`fluid`], [`combustion`], [`coupling`], [`export`].
 
+pub mod checkpoint;
 pub mod combustion;
 pub mod coupling;
 pub mod export;

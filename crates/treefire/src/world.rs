@@ -4,6 +4,8 @@
 
 use std::time::Instant;
 
+mod checkpoint_state;
+
 use glam::Vec3;
 
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};

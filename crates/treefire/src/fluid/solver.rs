@@ -13,6 +13,8 @@ use super::velocity::{all_finite, centre_velocity, divergence, rms, MacVelocity}
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
 
+mod checkpoint_state;
+
 /// Wall-clock time of each stage of the last step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimings {
