@@ -11,6 +11,7 @@ mod bench_rods;
 mod plot;
 mod run_checkpoint;
 mod run_cmd;
+mod sweep_cmd;
 mod tree_cmd;
 mod validate_cmd;
 
@@ -26,6 +27,8 @@ struct Cli {
 enum Command {
     /// Simulate a scene headless and write metrics.csv, summary.json and scene.toml.
     Run(run_cmd::RunArgs),
+    /// Run every combination of scene values (--set KEY=V1,V2,…) and combine the summaries into one CSV.
+    Sweep(sweep_cmd::SweepArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
     Validate(validate_cmd::ValidateArgs),
     /// Inspect, generate and convert tree files.
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => run_cmd::run(&a),
+        Command::Sweep(a) => sweep_cmd::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
         Command::Bench(BenchCommand::Fire(a)) => bench_fire::run(&a),

@@ -24,6 +24,7 @@ pub mod model;
 pub mod params;
 pub mod rod;
 pub mod scene;
+pub mod scene_override;
 pub mod tree;
 pub mod validation;
 pub mod world;
