@@ -116,3 +116,29 @@ fn bad_resumes_fail_with_one_line() {
     std::fs::write(&ck, b"not a checkpoint at all").unwrap();
     one_line_error(&treefire(&["run", "--resume", s(&run)]), "not a treefire checkpoint");
 }
+
+#[test]
+fn a_killed_run_resumes_from_its_last_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let (whole, killed) = (dir.path().join("whole"), dir.path().join("killed"));
+    ok(&treefire(&["run", s(&scene), "--out", s(&whole), "-q"]));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_treefire"))
+        .args(["run", s(&scene), "--out", s(&killed), "--checkpoint-every", "0.9", "-q"])
+        .spawn()
+        .unwrap();
+    let ck = killed.join("checkpoint.tfck");
+    let start = std::time::Instant::now();
+    while !ck.is_file() && start.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert!(ck.is_file(), "no checkpoint within 120 s");
+    ok(&treefire(&["run", "--resume", s(&killed), "-q"]));
+    if status.success() {
+        eprintln!("note: the run finished before it could be killed");
+    }
+    assert_eq!(physical_columns(&whole), physical_columns(&killed));
+}
