@@ -6,12 +6,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use treefire::export::{write_atomic, ExportSet, Exporter};
-use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W, METRICS_HEADER};
+use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W};
 use treefire::scene::Scene;
 use treefire::world::World;
 use treefire::world_builder::default_scene;
 
-#[derive(Args)]
+use crate::run_checkpoint::{metrics_csv, Checkpointer, Resume};
+
+#[derive(Args, Clone)]
 pub struct RunArgs {
     /// Scene file (TOML). Without it, the built-in default scene: a generated tree lit at its base.
     pub scene: Option<PathBuf>,
@@ -28,12 +30,17 @@ pub struct RunArgs {
     /// (replaces the scene's output.export; docs/formats.md "Exports").
     #[arg(long, value_name = "LIST")]
     pub export: Option<String>,
+    #[command(flatten)]
+    pub checkpoint: crate::run_checkpoint::CheckpointArgs,
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
-    let mut scene = match &args.scene {
-        Some(p) => Scene::load(p)?,
-        None => default_scene(),
+    let resume = Resume::load(&args.checkpoint, args.scene.as_deref())?;
+    let args = &resume.as_ref().map_or_else(|| args.clone(), |r| RunArgs { out: r.dir.clone(), ..args.clone() });
+    let mut scene = match (&resume, &args.scene) {
+        (Some(r), _) => r.scene.clone(),
+        (None, Some(p)) => Scene::load(p)?,
+        (None, None) => default_scene(),
     };
     if let Some(d) = args.duration {
         scene.simulation.duration = d;
@@ -67,14 +74,24 @@ pub fn run(args: &RunArgs) -> Result<()> {
             world.fluid.domain().dims
         );
     }
-    let mut rows: Vec<MetricsRow> = vec![world.metrics()];
-    let mut csv = format!("{METRICS_HEADER}\n{}\n", rows[0].to_csv());
+    let mut rows: Vec<MetricsRow> = match &resume {
+        Some(r) => r.restore(&mut world, every, frames)?,
+        None => vec![world.metrics()],
+    };
+    let checkpointer = Checkpointer::new(&args.checkpoint, dt, frames, &args.out)?;
+    let mut csv = metrics_csv(&rows);
     write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
     let mut exporter = Exporter::new(&world, exports, &args.out, every as f64 * dt as f64)?;
-    exporter.write_step(&world)?;
+    if resume.is_some() {
+        // Exports go on numbering after the output steps already written; the
+        // USD stage of a resumed run holds only the resumed part.
+        exporter.start_at(rows.len());
+    } else {
+        exporter.write_step(&world)?;
+    }
     let mut progress = crate::progress::Progress::new(args.quiet, frames);
     let started = Instant::now();
-    for f in 1..=frames {
+    for f in world.frame + 1..=frames {
         world.step(dt);
         if f % every == 0 || f == frames {
             let row = world.metrics();
@@ -84,6 +101,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
             exporter.write_step(&world)?;
         }
+        checkpointer.after_frame(f, &mut world, &scene, &rows)?;
         progress.update(f, rows.last().unwrap_or(&rows[0]));
     }
     progress.finish();

@@ -13,6 +13,7 @@
 //! Crate layout: [`params`] (every parameter), [`tree`] (graph, importers,
 //! generator), [`rod`], [`mesh`], [`fluid`], [`combustion`], [`coupling`], [`export`].
 
+pub mod checkpoint;
 pub mod combustion;
 pub mod coupling;
 pub mod export;
@@ -23,6 +24,7 @@ pub mod model;
 pub mod params;
 pub mod rod;
 pub mod scene;
+pub mod scene_override;
 pub mod tree;
 pub mod validation;
 pub mod world;

@@ -131,6 +131,11 @@ impl Exporter {
         Ok(Exporter { set, dir: dir.to_path_buf(), step: 0, interval, trees, usd })
     }
 
+    /// Number the next output step `step` (a run resumed from a checkpoint).
+    pub fn start_at(&mut self, step: usize) {
+        self.step = step;
+    }
+
     /// The formats being written.
     pub fn set(&self) -> ExportSet {
         self.set
