@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod bench_fire;
 mod bench_rods;
+mod bench_table1;
 mod plot;
 mod run_cmd;
 mod tree_cmd;
@@ -30,9 +31,17 @@ enum Command {
     /// Inspect, generate and convert tree files.
     #[command(subcommand)]
     Tree(tree_cmd::TreeCommand),
-    /// Measure performance.
+    /// Measure performance: with no subcommand, the scenes of [P17] Table 1 (TF, TT, TC per frame).
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct BenchArgs {
     #[command(subcommand)]
-    Bench(BenchCommand),
+    command: Option<BenchCommand>,
+    #[command(flatten)]
+    table: bench_table1::BenchTableArgs,
 }
 
 #[derive(Subcommand)]
@@ -59,8 +68,9 @@ fn main() -> ExitCode {
         Command::Run(a) => run_cmd::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
-        Command::Bench(BenchCommand::Fire(a)) => bench_fire::run(&a),
-        Command::Bench(BenchCommand::Rods(a)) => bench_rods::run(&a),
+        Command::Bench(BenchArgs { command: Some(BenchCommand::Fire(a)), .. }) => bench_fire::run(&a),
+        Command::Bench(BenchArgs { command: Some(BenchCommand::Rods(a)), .. }) => bench_rods::run(&a),
+        Command::Bench(BenchArgs { command: None, table }) => bench_table1::run(&table),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

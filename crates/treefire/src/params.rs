@@ -313,8 +313,15 @@ pub struct RodParams {
     pub young_modulus: f32,
     /// Shear modulus G. Pa, range [1e4, 5e10], default 6e8 (G ≈ E/13 for wood along/across).
     pub shear_modulus: f32,
-    /// Substeps per frame. Range [1, 200], default 10.
+    /// Substeps per frame. Range [1, 200], default 5 (the beam tests' frequency is within
+    /// 2 % at 5; at 4 the 1 m cantilever no longer oscillates measurably).
     pub substeps: u32,
+    /// Substeps per frame while the user pulls (a grab is active) or a detached piece
+    /// moves (> 1 cm/s) or is within reach of another particle: falling pieces must not
+    /// pass through branches,
+    /// and under a pull the chord steps of a 5-substep frame diverged (the world test went
+    /// non-finite). Range [1, 200], default 10.
+    pub interaction_substeps: u32,
     /// Air density for drag. kg m⁻³, range [0, 10], default 1.2.
     pub air_density: f32,
     /// Drag coefficient of a cylinder in cross flow. Unitless, range [0, 5], default 1.2.
@@ -334,9 +341,8 @@ pub struct RodParams {
     pub strain_unit: f32,
     /// Substeps between refactorisations of the rod solver's direct solve; in between,
     /// the factorisation is reused (chord Newton: Jacobians frozen, constraint values
-    /// fresh). Range [1, 200], default 5: two factorisations per 10-substep frame halve the
-    /// cost with the beam, tree and breaking tests unchanged; 10 (once per frame) let a
-    /// pulled twig's whip break the trunk and went non-finite in the world test.
+    /// fresh). Range [1, 200], default 5 (once per 5-substep frame). With 10 substeps,
+    /// refactorising once per frame let a pulled twig's whip break the trunk.
     pub refactor_interval: u32,
 }
 
@@ -345,7 +351,8 @@ impl Default for RodParams {
         Self {
             young_modulus: 8e9,
             shear_modulus: 6e8,
-            substeps: 10,
+            substeps: 5,
+            interaction_substeps: 10,
             air_density: 1.2,
             drag_coefficient: 1.2,
             damping: 0.5,
@@ -364,6 +371,7 @@ impl RodParams {
         c("young_modulus", self.young_modulus, 1e5, 5e10, "Pa")?;
         c("shear_modulus", self.shear_modulus, 1e4, 5e10, "Pa")?;
         check_count("rods.substeps", self.substeps as u64, 1, 200)?;
+        check_count("rods.interaction_substeps", self.interaction_substeps as u64, 1, 200)?;
         c("air_density", self.air_density, 0.0, 10.0, "kg m^-3")?;
         c("drag_coefficient", self.drag_coefficient, 0.0, 5.0, "")?;
         c("damping", self.damping, 0.0, 100.0, "s^-1")?;

@@ -113,6 +113,17 @@ pub fn from_blocks(a: glam::DMat3, b: glam::DMat3, d: glam::DMat3) -> M6 {
     m
 }
 
+/// The 6×6 matrix [[a, b], [c, d]] of four 3×3 blocks.
+#[inline]
+pub fn from_blocks4(a: glam::DMat3, b: glam::DMat3, c: glam::DMat3, d: glam::DMat3) -> M6 {
+    let mut m = ZERO6;
+    add_block(&mut m, 0, 0, a);
+    add_block(&mut m, 0, 1, b);
+    add_block(&mut m, 1, 0, c);
+    add_block(&mut m, 1, 1, d);
+    m
+}
+
 /// A·S·Aᵀ for symmetric S (result symmetric).
 #[inline]
 pub fn sandwich(a: &M6, s: &M6) -> M6 {

@@ -122,6 +122,11 @@ impl Contacts {
         }
     }
 
+    /// The particles of detached pieces (from the last [`Contacts::find`]).
+    pub fn detached_particles(&self) -> &[u32] {
+        &self.list
+    }
+
     /// Projects every candidate pair once.
     pub fn project(&self, x: &mut [Vec3], radius: &[f32], inv_mass: &[f32]) {
         for &(i, j) in &self.pairs {

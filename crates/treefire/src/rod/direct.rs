@@ -32,7 +32,9 @@ use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
 use rayon::prelude::*;
 
 use super::bend_twist::bend_twist_violation;
-use super::block6::{add_block, block, from_blocks, mul_v, mul_v32, spd_inverse, to32, to64, M6f, M6, V6, ZERO6};
+use super::block6::{
+    add_block, block, from_blocks, from_blocks4, mul_v32, spd_inverse, to32, to64, M6f, M6, V6, ZERO6,
+};
 use super::stretch_shear::stretch_shear_violation;
 
 /// Marks "no parent element" (the joint connects to the ground).
@@ -80,10 +82,17 @@ struct Slot {
     /// D_body⁻¹ and (−D_joint)⁻¹, stored in f32 (used by the chord steps and back substitution).
     dinv_body: M6f,
     ndinv_joint: M6f,
+    /// K = D_body⁻¹·J_selfᵀ and L = ND⁻¹·J_p (f32): back substitution is
+    /// x_j = −u + L·x_p, x_b = t − K·x_j.
+    k_back: M6f,
+    l_back: M6f,
     acc: M6,
     y_body: V6,
     y_joint: V6,
     x_body: V6,
+    /// t = D_body⁻¹·y_body and u = ND⁻¹·y_joint of the elimination, reused by the back substitution.
+    t_body: V6,
+    u_joint: V6,
 }
 
 impl Default for Slot {
@@ -94,10 +103,14 @@ impl Default for Slot {
             bj: DMat3::ZERO,
             dinv_body: [[0.0; 6]; 6],
             ndinv_joint: [[0.0; 6]; 6],
+            k_back: [[0.0; 6]; 6],
+            l_back: [[0.0; 6]; 6],
             acc: ZERO6,
             y_body: [0.0; 6],
             y_joint: [0.0; 6],
             x_body: [0.0; 6],
+            t_body: [0.0; 6],
+            u_joint: [0.0; 6],
         }
     }
 }
@@ -198,10 +211,6 @@ impl Task {
     }
 }
 
-/// Eliminates body and joint of element `e`; returns what goes to the parent body
-/// (the block only when `refactor`). Without `refactor` the blocks of the last
-/// factorisation are reused and only the right-hand side (the constraint values
-/// at the current positions) is eliminated: a chord-Newton step.
 /// Adds an eliminated element's Schur complement and right-hand side to its parent's slot.
 #[inline]
 fn push_to_parent(p: &mut Slot, push_acc: Option<M6>, push_y: V6) {
@@ -217,11 +226,14 @@ fn push_to_parent(p: &mut Slot, push_acc: Option<M6>, push_y: V6) {
     }
 }
 
+/// Eliminates body and joint of element `e`; returns what goes to the parent body
+/// (the block only when `refactor`). Without `refactor` the blocks of the last
+/// factorisation are reused and only the right-hand side (the constraint values
+/// at the current positions) is eliminated: a chord-Newton step.
 fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refactor: bool) -> (Option<M6>, V6) {
-    let (a, b) = (s.elem_a[e] as usize, s.elem_b[e] as usize);
+    let (b, mut k_grab) = (s.elem_b[e] as usize, 0.0);
     // The grab C = x_b − target is a leaf joint on this body: eliminating it adds
     // I/α̃ to the position block and −C/α̃ to the right-hand side.
-    let mut k_grab = 0.0;
     if let Some((ge, target, alpha)) = s.grab {
         if ge == e {
             k_grab = 1.0 / (alpha as f64 * inv_h2).max(1e-12);
@@ -231,38 +243,68 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
             }
         }
     }
-    let mut dinv64 = ZERO6;
     if refactor {
-        let mut d = sl.acc;
-        let (m, inertia) = (s.mass[b] as f64, s.inertia[e] as f64);
-        for k in 0..3 {
-            d[k][k] += m + k_grab;
-            d[k + 3][k + 3] += inertia;
-        }
-        dinv64 = spd_inverse(&d).unwrap_or(ZERO6);
-        sl.dinv_body = to32(&dinv64);
+        eliminate_factor(sl, e, s, inv_h2, k_grab)
+    } else {
+        eliminate_chord(sl, e, s)
     }
+}
+
+/// Constraint values of element e's joint: stretch–shear in the material frame,
+/// bend–twist in the parent's; and the parent's frame.
+#[inline(always)]
+fn joint_values(e: usize, s: &SolveInput<'_>) -> (Vec3, Vec3, Quat) {
+    let (a, b) = (s.elem_a[e] as usize, s.elem_b[e] as usize);
+    let pe = s.parent[e];
+    let q_e = s.q[e];
+    let q_p = if pe == GROUND { s.ground_q[e] } else { s.q[pe as usize] };
+    let css = q_e.conjugate() * stretch_shear_violation(s.x[a], s.x[b], q_e, s.rest_length[e]);
+    let cbt = bend_twist_violation(q_p, q_e, s.darboux[e]);
+    (css, cbt, q_p)
+}
+
+/// Chord step: the blocks of the last factorisation, new constraint values.
+#[inline(never)]
+fn eliminate_chord(sl: &mut Slot, e: usize, s: &SolveInput<'_>) -> (Option<M6>, V6) {
+    let t = mul_v32(&sl.dinv_body, &sl.y_body);
+    sl.t_body = t;
+    if !s.alive[e] {
+        return (None, [0.0; 6]);
+    }
+    let (css, cbt, _) = joint_values(e, s);
+    let (ja, js, jb) = (sl.a, sl.s, sl.bj);
+    let (t1, t2) = (v3(&t, 0), v3(&t, 1));
+    let yj = v6(-css.as_dvec3() - (ja * t1 + js * t2), -cbt.as_dvec3() - jb * t2);
+    sl.y_joint = yj;
+    let u = mul_v32(&sl.ndinv_joint, &yj);
+    sl.u_joint = u;
+    if s.parent[e] == GROUND {
+        return (None, [0.0; 6]);
+    }
+    (None, v6(-(ja.transpose() * v3(&u, 0)), -(jb.transpose() * v3(&u, 1))))
+}
+
+/// Factorisation step: new Jacobians, D⁻¹, ND⁻¹ and the Schur complement for the parent.
+#[inline(never)]
+fn eliminate_factor(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, k_grab: f64) -> (Option<M6>, V6) {
+    let b = s.elem_b[e] as usize;
+    let mut d = sl.acc;
+    let (m, inertia) = (s.mass[b] as f64, s.inertia[e] as f64);
+    for k in 0..3 {
+        d[k][k] += m + k_grab;
+        d[k + 3][k + 3] += inertia;
+    }
+    let dinv64 = spd_inverse(&d).unwrap_or(ZERO6);
+    sl.dinv_body = to32(&dinv64);
+    // t and u from the f32 blocks, as the chord steps and the back substitution use them.
+    let t = mul_v32(&sl.dinv_body, &sl.y_body);
+    sl.t_body = t;
     if !s.alive[e] {
         return (None, [0.0; 6]);
     }
     let pe = s.parent[e];
+    let (css, cbt, q_p) = joint_values(e, s);
     let q_e = s.q[e];
-    let q_p = if pe == GROUND { s.ground_q[e] } else { s.q[pe as usize] };
-    // Constraint values: stretch–shear in the material frame, bend–twist in the parent's.
-    let css = q_e.conjugate() * stretch_shear_violation(s.x[a], s.x[b], q_e, s.rest_length[e]);
-    let cbt = bend_twist_violation(q_p, q_e, s.darboux[e]);
-    if !refactor {
-        let (ja, js, jb) = (sl.a, sl.s, sl.bj);
-        let t = mul_v32(&sl.dinv_body, &sl.y_body);
-        let (t1, t2) = (v3(&t, 0), v3(&t, 1));
-        let yj = v6(-css.as_dvec3() - (ja * t1 + js * t2), -cbt.as_dvec3() - jb * t2);
-        sl.y_joint = yj;
-        if pe == GROUND {
-            return (None, [0.0; 6]);
-        }
-        let u = mul_v32(&sl.ndinv_joint, &yj);
-        return (None, v6(-(ja.transpose() * v3(&u, 0)), -(jb.transpose() * v3(&u, 1))));
-    }
     let rt = mat3_of(q_e).transpose();
     let l = s.rest_length[e] as f64;
     sl.a = rt * (1.0 / l);
@@ -275,6 +317,8 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
     let u = ja * p + js * q.transpose();
     let v = ja * q + js * r;
     let x = jb * r;
+    // K = D⁻¹·J_selfᵀ = [[uᵀ, (bj·qᵀ)ᵀ], [vᵀ, xᵀ]].
+    sl.k_back = to32(&from_blocks4(u.transpose(), (jb * q.transpose()).transpose(), v.transpose(), x.transpose()));
     let n11 = u * ja.transpose() + v * js.transpose();
     let n12 = v * jb.transpose();
     let n22 = x * jb.transpose();
@@ -288,7 +332,6 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
     let ndinv = spd_inverse(&nd).unwrap_or(ZERO6);
     sl.ndinv_joint = to32(&ndinv);
     // y_j = −C − J_self·D⁻¹·y_b
-    let t = mul_v(dinv, &sl.y_body);
     let (t1, t2) = (v3(&t, 0), v3(&t, 1));
     let jt1 = ja * t1 + js * t2;
     let jt2 = jb * t2;
@@ -296,11 +339,15 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
     let c2 = cbt.as_dvec3();
     let yj = v6(-c1 - jt1, -c2 - jt2);
     sl.y_joint = yj;
+    let uj = mul_v32(&sl.ndinv_joint, &yj);
+    sl.u_joint = uj;
     if pe == GROUND {
         return (None, [0.0; 6]);
     }
     // To the parent body: J_pᵀ·ND⁻¹·J_p and J_pᵀ·ND⁻¹·y_j, J_p = −diag(a, bj).
     let (m11, m12, m22) = (block(&ndinv, 0, 0), block(&ndinv, 0, 1), block(&ndinv, 1, 1));
+    // L = ND⁻¹·J_p = −[[m11·a, m12·bj], [m12ᵀ·a, m22·bj]].
+    sl.l_back = to32(&from_blocks4(-(m11 * ja), -(m12 * jb), -(m12.transpose() * ja), -(m22 * jb)));
     let at = ja.transpose();
     let bt = jb.transpose();
     let mut acc = ZERO6;
@@ -309,31 +356,25 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
     add_block(&mut acc, 0, 1, off);
     add_block(&mut acc, 1, 0, off.transpose());
     add_block(&mut acc, 1, 1, bt * m22 * jb);
-    let u = mul_v(&ndinv, &yj);
-    let push = v6(-(at * v3(&u, 0)), -(bt * v3(&u, 1)));
+    let push = v6(-(at * v3(&uj, 0)), -(bt * v3(&uj, 1)));
     (Some(acc), push)
 }
 
 /// Back substitution of one element given its parent's x_body (None at the ground or when broken).
 fn back_one(sl: &mut Slot, alive: bool, x_parent: Option<V6>) {
-    let mut xb = mul_v32(&sl.dinv_body, &sl.y_body);
+    let mut xb = sl.t_body;
     if alive {
-        // x_j = ND⁻¹·(−y_j + J_p·x_p), J_p = −diag(a, bj).
-        let mut r = sl.y_joint.map(|v| -v);
+        // x_j = ND⁻¹·(−y_j + J_p·x_p) = −u + L·x_p; x_b = D⁻¹·(y_b − J_selfᵀ·x_j) = t − K·x_j.
+        let mut xj = sl.u_joint.map(|v| -v);
         if let Some(xp) = x_parent {
-            let j1 = sl.a * v3(&xp, 0);
-            let j2 = sl.bj * v3(&xp, 1);
-            let jx = v6(-j1, -j2);
+            let lx = mul_v32(&sl.l_back, &xp);
             for k in 0..6 {
-                r[k] += jx[k];
+                xj[k] += lx[k];
             }
         }
-        let xj = mul_v32(&sl.ndinv_joint, &r);
-        let (x1, x2) = (v3(&xj, 0), v3(&xj, 1));
-        let jt = v6(sl.a.transpose() * x1, sl.s.transpose() * x1 + sl.bj.transpose() * x2);
-        let t = mul_v32(&sl.dinv_body, &jt);
+        let kx = mul_v32(&sl.k_back, &xj);
         for k in 0..6 {
-            xb[k] -= t[k];
+            xb[k] -= kx[k];
         }
     }
     sl.x_body = xb;
@@ -385,6 +426,15 @@ impl DirectSolver {
         DirectSolver { tasks, top, where_ }
     }
 
+    /// Bytes one solve reads and writes (compulsory-traffic model): every slot twice
+    /// (elimination, back substitution) plus the inputs per element (x, q, masses,
+    /// topology, compliances, Darboux vector) and the x, q written.
+    pub fn bytes_per_solve(&self) -> usize {
+        let ne = self.where_.len();
+        let per_input = 2 * 12 + 16 + 4 * 4 + 4 * 3 + 12 + 16 + 1 + 12 + 16;
+        ne * (2 * std::mem::size_of::<Slot>() + per_input)
+    }
+
     /// Elements in the serial top and in the largest task, and the number of tasks.
     pub fn partition_sizes(&self) -> (usize, usize, usize) {
         let largest = self.tasks.iter().map(|t| t.elems.len()).max().unwrap_or(0);
@@ -426,7 +476,7 @@ impl DirectSolver {
             let nd = to64(&sl.ndinv_joint);
             let (m11, m12, m22) = (block(&nd, 0, 0), block(&nd, 0, 1), block(&nd, 1, 1));
             let (at, bt) = (sl.a.transpose(), sl.bj.transpose());
-            let u = mul_v(&nd, &sl.y_joint);
+            let u = sl.u_joint;
             let push = v6(-(at * v3(&u, 0)), -(bt * v3(&u, 1)));
             let k = self.where_[s.parent[root] as usize].1 as usize;
             let p = &mut self.top.slots[k];

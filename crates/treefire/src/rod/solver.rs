@@ -18,6 +18,7 @@
 //! ([`stiffness`](super::stiffness)), turned into XPBD compliances.
 
 use glam::{Mat3, Quat, Vec3};
+use rayon::prelude::*;
 
 use super::bend_twist::bend_twist_violation;
 use super::collision::{Contacts, Ground};
@@ -27,6 +28,9 @@ use super::stiffness::{bend_twist_compliance, element_inertia, stretch_shear_com
 use super::stretch_shear::stretch_shear_violation;
 use super::{RodRestState, NO_ELEMENT};
 use crate::params::RodParams;
+
+/// Particles or elements per rayon task in the per-substep loops.
+const PAR_GRAIN: usize = 4096;
 
 /// Smallest radius a burnt element keeps, as a fraction of its rest radius,
 /// so stiffness and inertia stay positive.
@@ -115,6 +119,9 @@ pub struct RodState {
     pub shear_modulus: f32,
     /// Substeps per frame.
     pub substeps: u32,
+    /// Substeps per frame while grabbed, or while a detached piece moves (> 1 cm/s) or
+    /// has contact candidates (`RodParams::interaction_substeps`).
+    pub interaction_substeps: u32,
     /// Velocity damping, s⁻¹.
     pub damping: f32,
     /// Multiplier on the elements' rotational inertia (`RodParams::inertia_scale`).
@@ -181,6 +188,7 @@ impl RodState {
             young_modulus: params.young_modulus,
             shear_modulus: params.shear_modulus,
             substeps: params.substeps.max(1),
+            interaction_substeps: params.interaction_substeps.max(1),
             damping: params.damping,
             inertia_scale: params.inertia_scale,
             broken: Vec::new(),
@@ -194,6 +202,12 @@ impl RodState {
     /// (elements in the serial top, in the largest parallel task, number of tasks) of the direct solver.
     pub fn solver_partition(&self) -> (usize, usize, usize) {
         self.solver.partition_sizes()
+    }
+
+    /// Bytes the direct solves of one undisturbed frame touch (compulsory-traffic model,
+    /// [`DirectSolver::bytes_per_solve`] times the substeps).
+    pub fn solve_bytes_per_frame(&self) -> usize {
+        self.solver.bytes_per_solve() * self.substeps as usize
     }
 
     /// Number of particles.
@@ -284,14 +298,20 @@ impl RodState {
         if dt.is_nan() || dt <= 0.0 || self.element_count() == 0 {
             return;
         }
-        let h = dt / self.substeps as f32;
         if !self.broken.is_empty() {
             // Anything within one frame's fall of touching (at ≤ 10 m/s, plus a radius).
             let margin = 10.0 * dt;
             self.contacts.find(&self.x, &self.rest_x, &self.radius, &self.parent, &self.joint_alive, margin);
         }
+        // Contacts are projected once per substep: a falling piece needs the finer
+        // substeps not to pass through the branch it lands on; a pull needs them for
+        // the chord steps to converge.
+        let falling = self.contacts.detached_particles().iter().any(|&i| self.v[i as usize].length_squared() > 1e-4);
+        let calm = self.grab.is_none() && self.contacts.pairs.is_empty() && !falling;
+        let substeps = if calm { self.substeps } else { self.interaction_substeps };
+        let h = dt / substeps as f32;
         let every = self.refactor_interval.max(1);
-        for k in 0..self.substeps {
+        for k in 0..substeps {
             self.substep(h, gravity, k % every == 0);
         }
     }
@@ -326,39 +346,46 @@ impl RodState {
 
     fn predict(&mut self, h: f32, gravity: Vec3) {
         let keep = 1.0 / (1.0 + self.damping * h);
-        for i in 0..self.x.len() {
-            self.x_old[i] = self.x[i];
-            if self.inv_mass[i] == 0.0 {
-                self.v[i] = Vec3::ZERO;
-                continue;
-            }
-            // Damping acts on the carried velocity only, so it does not change statics.
-            let v = self.v[i] * keep + h * (gravity + self.force[i] * self.inv_mass[i]);
-            self.v[i] = v;
-            self.x[i] += h * v;
-        }
-        for e in 0..self.q.len() {
-            let q = self.q[e];
-            self.q_old[e] = q;
-            let w = self.omega[e] * keep;
-            self.omega[e] = w;
-            let dq = Quat::from_xyzw(w.x, w.y, w.z, 0.0) * q * (0.5 * h);
-            self.q[e] = (q + dq).normalize();
-        }
+        let (x, x_old, v) = (&mut self.x, &mut self.x_old, &mut self.v);
+        let (force, inv_mass) = (&self.force, &self.inv_mass);
+        x.par_iter_mut().zip(x_old.par_iter_mut()).zip(v.par_iter_mut()).enumerate().with_min_len(PAR_GRAIN).for_each(
+            |(i, ((x, x_old), v))| {
+                *x_old = *x;
+                if inv_mass[i] == 0.0 {
+                    *v = Vec3::ZERO;
+                    return;
+                }
+                // Damping acts on the carried velocity only, so it does not change statics.
+                let vi = *v * keep + h * (gravity + force[i] * inv_mass[i]);
+                *v = vi;
+                *x += h * vi;
+            },
+        );
+        let (q, q_old, omega) = (&mut self.q, &mut self.q_old, &mut self.omega);
+        q.par_iter_mut().zip(q_old.par_iter_mut()).zip(omega.par_iter_mut()).with_min_len(PAR_GRAIN).for_each(
+            |((q, q_old), omega)| {
+                let qe = *q;
+                *q_old = qe;
+                let w = *omega * keep;
+                *omega = w;
+                let dq = Quat::from_xyzw(w.x, w.y, w.z, 0.0) * qe * (0.5 * h);
+                *q = (qe + dq).normalize();
+            },
+        );
     }
 
     fn update_velocities(&mut self, h: f32) {
         let inv_h = 1.0 / h;
-        for i in 0..self.x.len() {
-            self.v[i] = (self.x[i] - self.x_old[i]) * inv_h;
-        }
-        for e in 0..self.q.len() {
-            let mut d = self.q[e] * self.q_old[e].conjugate();
+        let (x, x_old) = (&self.x, &self.x_old);
+        self.v.par_iter_mut().enumerate().with_min_len(PAR_GRAIN).for_each(|(i, v)| *v = (x[i] - x_old[i]) * inv_h);
+        let (q, q_old) = (&self.q, &self.q_old);
+        self.omega.par_iter_mut().enumerate().with_min_len(PAR_GRAIN).for_each(|(e, omega)| {
+            let mut d = q[e] * q_old[e].conjugate();
             if d.w < 0.0 {
                 d = -d;
             }
-            self.omega[e] = Vec3::new(d.x, d.y, d.z) * (2.0 * inv_h);
-        }
+            *omega = Vec3::new(d.x, d.y, d.z) * (2.0 * inv_h);
+        });
     }
 
     /// Stretch–shear violation of element `e` in its material frame (x, y shear, z stretch), unitless.
