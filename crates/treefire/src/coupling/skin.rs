@@ -42,9 +42,9 @@ pub fn skin_element_centres(elements: &SurfaceElements, rods: &RodState, out: &m
 
 /// Leaf centres: their particle plus the rest offset turned with their element.
 pub fn skin_leaves(leaves: &LeafAttachments, rods: &RodState, out: &mut [Vec3]) {
-    for (i, o) in out.iter_mut().enumerate() {
+    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, o)| {
         let p = leaves.particle[i] as usize;
         let e = leaves.element[i] as usize;
         *o = rods.x[p] + rods.rotation(e) * leaves.rest_offset[i];
-    }
+    });
 }

@@ -154,50 +154,48 @@ pub fn sandwich_t(a: &M6, s: &M6) -> M6 {
     sandwich(&at, s)
 }
 
-/// Inverse of a symmetric positive definite matrix by Cholesky; `None` if not SPD.
+/// Inverse of a symmetric positive definite matrix; `None` if not SPD.
+///
+/// In-place Gauss–Jordan elimination without pivoting: for an SPD matrix every
+/// pivot is a diagonal entry of a Schur complement, hence positive (a pivot ≤ 0 or
+/// NaN means not SPD), and no pivoting is needed. Fixed 6×6 loop bounds so the
+/// compiler unrolls and vectorises the row updates; the result is symmetrised.
 pub fn spd_inverse(a: &M6) -> Option<M6> {
-    let mut l = ZERO6;
-    for i in 0..6 {
-        for j in 0..=i {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
-            if i == j {
-                if s.is_nan() || s <= 0.0 {
-                    return None;
-                }
-                l[i][i] = s.sqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
+    let mut m = *a;
+    for k in 0..6 {
+        let p = m[k][k];
+        if p.is_nan() || p <= 0.0 {
+            return None;
         }
+        let ip = 1.0 / p;
+        let rk = m[k];
+        for i in 0..6 {
+            if i == k {
+                continue;
+            }
+            let f = m[i][k] * ip;
+            for j in 0..6 {
+                m[i][j] -= f * rk[j];
+            }
+            m[i][k] = -f;
+        }
+        for j in 0..6 {
+            m[k][j] = rk[j] * ip;
+        }
+        m[k][k] = ip;
     }
-    // inv(L), lower triangular.
-    let mut li = ZERO6;
     for i in 0..6 {
-        li[i][i] = 1.0 / l[i][i];
         for j in 0..i {
-            let mut s = 0.0;
-            for k in j..i {
-                s -= l[i][k] * li[k][j];
-            }
-            li[i][j] = s / l[i][i];
+            let v = 0.5 * (m[i][j] + m[j][i]);
+            m[i][j] = v;
+            m[j][i] = v;
         }
     }
-    // A⁻¹ = L⁻ᵀ·L⁻¹.
-    let mut inv = ZERO6;
-    for i in 0..6 {
-        for j in 0..=i {
-            let mut s = 0.0;
-            for k in i..6 {
-                s += li[k][i] * li[k][j];
-            }
-            inv[i][j] = s;
-            inv[j][i] = s;
-        }
+    if m.iter().flatten().all(|v| v.is_finite()) {
+        Some(m)
+    } else {
+        None
     }
-    Some(inv)
 }
 
 #[cfg(test)]

@@ -346,16 +346,14 @@ fn eliminate_factor(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, k_
     }
     // To the parent body: J_pᵀ·ND⁻¹·J_p and J_pᵀ·ND⁻¹·y_j, J_p = −diag(a, bj).
     let (m11, m12, m22) = (block(&ndinv, 0, 0), block(&ndinv, 0, 1), block(&ndinv, 1, 1));
-    // L = ND⁻¹·J_p = −[[m11·a, m12·bj], [m12ᵀ·a, m22·bj]].
-    sl.l_back = to32(&from_blocks4(-(m11 * ja), -(m12 * jb), -(m12.transpose() * ja), -(m22 * jb)));
+    // L = ND⁻¹·J_p = −[[m11·a, m12·bj], [m12ᵀ·a, m22·bj]]; J_pᵀ·ND⁻¹·J_p = J_pᵀ·L (symmetric).
+    let (l11, l12, l22) = (-(m11 * ja), -(m12 * jb), -(m22 * jb));
+    let l21 = -(m12.transpose() * ja);
+    sl.l_back = to32(&from_blocks4(l11, l12, l21, l22));
     let at = ja.transpose();
     let bt = jb.transpose();
-    let mut acc = ZERO6;
-    add_block(&mut acc, 0, 0, at * m11 * ja);
-    let off = at * m12 * jb;
-    add_block(&mut acc, 0, 1, off);
-    add_block(&mut acc, 1, 0, off.transpose());
-    add_block(&mut acc, 1, 1, bt * m22 * jb);
+    let off = -(at * l12);
+    let acc = from_blocks(-(at * l11), off, -(bt * l22));
     let push = v6(-(at * v3(&uj, 0)), -(bt * v3(&uj, 1)));
     (Some(acc), push)
 }
