@@ -13,6 +13,18 @@ use serde::{Deserialize, Serialize};
 /// Two nodes closer than this (m) are merged into one.
 pub const MERGE_DISTANCE: f32 = 1e-6;
 
+/// Largest coordinate magnitude a node or leaf may have, m (100 km). Beyond it,
+/// single precision has under 1 cm resolution and squared distances between far
+/// nodes overflow f32 (a node at 2e31 m made the tessellation loop forever, see
+/// `tests/import_far_coordinates_hang.rs`). Georeferenced scans must be recentred.
+pub const MAX_COORDINATE: f32 = 1e5;
+
+/// Largest branch radius, m (the thickest trunks are ≈ 6 m in radius).
+pub const MAX_RADIUS: f32 = 100.0;
+
+/// Largest leaf blade area, m².
+pub const MAX_LEAF_AREA: f32 = 100.0;
+
 /// A node of the skeletal graph.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TreeNode {
@@ -45,8 +57,14 @@ pub enum GraphError {
     /// A position coordinate is NaN or infinite.
     #[error("node {node}: position is not finite ({position:?})")]
     NonFinitePosition { node: usize, position: [f32; 3] },
-    /// A radius is not finite or not positive.
-    #[error("node {node}: radius must be a finite number > 0, got {radius}")]
+    /// A coordinate is farther than [`MAX_COORDINATE`] from the origin.
+    #[error(
+        "node {node}: position {position:?} m is more than {} m from the origin (recentre the model)",
+        MAX_COORDINATE
+    )]
+    TooFar { node: usize, position: [f32; 3] },
+    /// A radius is not finite, not positive or larger than [`MAX_RADIUS`].
+    #[error("node {node}: radius must be a finite number in (0, {}] m, got {radius}", MAX_RADIUS)]
     BadRadius { node: usize, radius: f32 },
     /// A parent index points outside the node list.
     #[error("node {node}: parent {parent} does not exist")]
@@ -67,7 +85,11 @@ pub enum GraphError {
     #[error("leaf {leaf}: node {node} does not exist")]
     LeafNode { leaf: usize, node: usize },
     /// A leaf value is not finite or its area not positive.
-    #[error("leaf {leaf}: position, normal and area must be finite, area > 0")]
+    #[error(
+        "leaf {leaf}: position, normal and area must be finite, |position| <= {} m, area in (0, {}] m^2",
+        MAX_COORDINATE,
+        MAX_LEAF_AREA
+    )]
     BadLeaf { leaf: usize },
     /// After merging coincident nodes only the root is left.
     #[error("the tree has no edge of non-zero length")]
@@ -79,6 +101,7 @@ impl GraphError {
     pub fn node(&self) -> Option<usize> {
         match *self {
             GraphError::NonFinitePosition { node, .. }
+            | GraphError::TooFar { node, .. }
             | GraphError::BadRadius { node, .. }
             | GraphError::MissingParent { node, .. }
             | GraphError::SelfParent { node }
@@ -155,7 +178,10 @@ impl TreeGraph {
             if !nd.position.is_finite() {
                 return Err(GraphError::NonFinitePosition { node: i, position: nd.position.to_array() });
             }
-            if !(nd.radius.is_finite() && nd.radius > 0.0) {
+            if nd.position.abs().max_element() > MAX_COORDINATE {
+                return Err(GraphError::TooFar { node: i, position: nd.position.to_array() });
+            }
+            if !(nd.radius.is_finite() && nd.radius > 0.0 && nd.radius <= MAX_RADIUS) {
                 return Err(GraphError::BadRadius { node: i, radius: nd.radius });
             }
         }
@@ -176,7 +202,9 @@ impl TreeGraph {
             if leaf.node as usize >= n {
                 return Err(GraphError::LeafNode { leaf: l, node: leaf.node as usize });
             }
-            if !(leaf.position.is_finite() && leaf.normal.is_finite() && leaf.area.is_finite() && leaf.area > 0.0) {
+            let finite = leaf.position.is_finite() && leaf.normal.is_finite() && leaf.area.is_finite();
+            let near = leaf.position.abs().max_element() <= MAX_COORDINATE;
+            if !(finite && near && leaf.area > 0.0 && leaf.area <= MAX_LEAF_AREA) {
                 return Err(GraphError::BadLeaf { leaf: l });
             }
         }
