@@ -23,6 +23,7 @@ pub mod model;
 pub mod params;
 pub mod rod;
 pub mod scene;
+pub mod scene_checks;
 pub mod tree;
 pub mod validation;
 pub mod world;

@@ -29,11 +29,15 @@ pub fn check_range(field: &str, value: f64, min: f64, max: f64, unit: &str) -> R
             reason: "must be a finite number".into(),
         });
     }
-    if value < min || value > max {
+    // Parameters are f32: compare in f32 so that the documented ends are
+    // inclusive (0.1_f32 as f64 = 0.10000000149 used to fail `<= 0.1`).
+    let (v, lo, hi) = (value as f32, min as f32, max as f32);
+    if v < lo || v > hi {
         let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+        let shown = if v as f64 == value { format!("{v}") } else { format!("{value}") };
         return Err(ParamError {
             field: field.to_string(),
-            value: format!("{value}"),
+            value: shown,
             reason: format!("out of range [{min}, {max}]{unit}"),
         });
     }
@@ -503,6 +507,20 @@ mod tests {
         let mut p = Params::default();
         p.simulation.dt = 1.0;
         assert_eq!(p.validate().unwrap_err().field, "simulation.dt");
+    }
+
+    /// Regression: `dt = 0.1`, the documented maximum, was refused because
+    /// 0.1_f32 widened to f64 is 0.10000000149 > 0.1.
+    #[test]
+    fn f32_range_ends_are_inclusive() {
+        let mut p = Params::default();
+        p.simulation.dt = 0.1;
+        p.combustion.a = 1.0e-7;
+        p.combustion.delta_m = 0.01e-3;
+        p.validate().unwrap();
+        p.simulation.dt = 0.1001;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.value, "0.1001", "{e}");
     }
 
     #[test]

@@ -1,0 +1,173 @@
+//! Up-front checks of a whole scene once its trees are built and its fire
+//! domain is known: combinations that each pass their own range check but
+//! cannot work together. Each refusal states the rule and what to change.
+//! The rules are listed in `docs/reliability.md` ("Validation rules").
+
+use glam::Vec3;
+
+use crate::fluid::{Emitter, FluidDomain};
+use crate::scene::Scene;
+use crate::world::BurningTree;
+
+/// Largest Courant number C = u·dt/dx of the fastest emitter. Semi-Lagrangian
+/// advection ([P17] §5) does not blow up at any C, but beyond 10 cells per
+/// frame a jet leaves its emitter in one step and heat splatted by the trees
+/// skips over whole branches, so the coupling is meaningless.
+pub const MAX_COURANT: f32 = 10.0;
+
+/// Bytes of fire-solver memory per velocity cell: 2 × 3 face velocities, the
+/// cell-centred velocity (16 B), advection and force scratch, the pressure
+/// solver's levels. An estimate from the buffers `FluidSolver::new` allocates.
+pub const BYTES_PER_VELOCITY_CELL: u64 = 96;
+
+/// Bytes per scalar cell: T, S, their advection copies and source buffers,
+/// plus the back-traced positions.
+pub const BYTES_PER_SCALAR_CELL: u64 = 40;
+
+/// Largest fire grid we allocate, bytes (4 GiB), whatever memory is free.
+pub const MAX_GRID_BYTES: u64 = 4 << 30;
+
+/// Estimated bytes the fire solver of `domain` allocates.
+pub fn grid_bytes(domain: &FluidDomain) -> u64 {
+    let v = domain.dims.len() as u64;
+    let s = domain.scalar_dims().len() as u64;
+    v * BYTES_PER_VELOCITY_CELL + s * BYTES_PER_SCALAR_CELL
+}
+
+/// Memory the system can still give us, bytes (`MemAvailable` of
+/// `/proc/meminfo`; `None` where it cannot be read).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuses a fire grid above [`MAX_GRID_BYTES`] or above the free memory.
+pub fn check_grid_memory(domain: &FluidDomain, available: Option<u64>) -> Result<(), String> {
+    let need = grid_bytes(domain);
+    let limit = available.map_or(MAX_GRID_BYTES, |a| a.min(MAX_GRID_BYTES));
+    if need > limit {
+        let d = domain.dims;
+        return Err(format!(
+            "fire grid {}x{}x{} (scalars x{}) needs about {:.1} GiB, more than the {:.1} GiB limit{}; \
+             lower fire.velocity_resolution or set fire.scalar_upsample = 1",
+            d.nx,
+            d.ny,
+            d.nz,
+            domain.upsample,
+            need as f64 / (1u64 << 30) as f64,
+            limit as f64 / (1u64 << 30) as f64,
+            if available.is_some_and(|a| a < MAX_GRID_BYTES) { " (free memory)" } else { "" }
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses an explicit domain that does not contain every tree (with radius).
+pub fn check_domain_contains(domain: &FluidDomain, trees: &[(Vec3, Vec3)]) -> Result<(), String> {
+    let (lo, hi) = (domain.origin, domain.max());
+    for (i, (a, b)) in trees.iter().enumerate() {
+        if a.cmplt(lo).any() || b.cmpgt(hi).any() {
+            return Err(format!(
+                "tree[{i}] spans {a:.2} .. {b:.2} m, outside the fire domain {lo:.2} .. {hi:.2} m; \
+                 enlarge [domain] min/max, or remove them to fit the domain to the trees"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a time step whose fastest emitter moves more than [`MAX_COURANT`]
+/// velocity cells per frame, and fire emitters too small to touch a scalar cell.
+pub fn check_emitters(scene: &Scene, domain: &FluidDomain) -> Result<(), String> {
+    let dt = scene.simulation.dt;
+    let dx = domain.dx;
+    for (i, e) in scene.emitters.iter().enumerate() {
+        let speed = match e {
+            Emitter::Fire(f) => f.speed,
+            Emitter::Wind(w) => w.speed,
+            Emitter::Heat(_) => 0.0,
+        };
+        let courant = speed * dt / dx;
+        if courant > MAX_COURANT {
+            return Err(format!(
+                "emitter[{i}]: speed {speed} m/s with simulation.dt = {dt} s moves {courant:.1} cells of {dx:.3} m \
+                 per frame (Courant number, limit {MAX_COURANT}); lower simulation.dt to <= {:.4} s",
+                MAX_COURANT * dx / speed
+            ));
+        }
+        if let Emitter::Fire(f) = e {
+            // A sphere of radius r always contains a scalar cell centre when
+            // r ≥ (√3/2)·h; below h/2 it may contain none.
+            let h = domain.scalar_dx();
+            if f.radius < 0.5 * h {
+                return Err(format!(
+                    "emitter[{i}]: fire radius {} m is under half the {h:.3} m scalar cell, so it may heat no cell; \
+                     use radius >= {:.3} m or a finer fire grid (fire.velocity_resolution)",
+                    f.radius,
+                    0.866 * h
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// All checks of this module, in the order [`crate::world::World::from_scene`] needs
+/// them: the domain holds the trees (explicit domains only; a fitted one holds
+/// them by construction), the emitters suit the grid and dt, the grid fits in memory.
+pub fn check_world(scene: &Scene, domain: &FluidDomain, trees: &[BurningTree]) -> Result<(), String> {
+    if scene.domain.min.is_some() {
+        let bounds: Vec<(Vec3, Vec3)> = trees.iter().map(|t| t.model.graph.bounds_with_radius()).collect();
+        check_domain_contains(domain, &bounds)?;
+    }
+    check_emitters(scene, domain)?;
+    check_grid_memory(domain, available_memory())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::FluidParams;
+    use std::path::Path;
+
+    fn domain(res: u32, size: f32) -> FluidDomain {
+        let p = FluidParams { velocity_resolution: res, ..Default::default() };
+        FluidDomain::explicit(Vec3::ZERO, Vec3::splat(size), &p).unwrap()
+    }
+
+    #[test]
+    fn grid_memory_refuses_256_cubed_with_upsampled_scalars() {
+        let big = domain(256, 10.0);
+        assert!(grid_bytes(&big) > MAX_GRID_BYTES);
+        let e = check_grid_memory(&big, None).unwrap_err();
+        assert!(e.contains("GiB") && e.contains("fire.velocity_resolution"), "{e}");
+        check_grid_memory(&domain(64, 10.0), None).unwrap();
+        // Too little free memory refuses even a small grid.
+        let e = check_grid_memory(&domain(64, 10.0), Some(1 << 20)).unwrap_err();
+        assert!(e.contains("free memory"), "{e}");
+    }
+
+    #[test]
+    fn domain_must_contain_the_trees() {
+        let d = domain(16, 2.0);
+        check_domain_contains(&d, &[(Vec3::splat(0.5), Vec3::splat(1.5))]).unwrap();
+        let e = check_domain_contains(&d, &[(Vec3::splat(0.5), Vec3::new(1.5, 3.0, 1.5))]).unwrap_err();
+        assert!(e.contains("tree[0]") && e.contains("[domain]"), "{e}");
+    }
+
+    #[test]
+    fn fast_emitter_and_tiny_flame_are_refused() {
+        let scene = |body: &str| Scene::parse(body, Path::new("s.toml")).unwrap();
+        let d = domain(16, 2.0); // dx = 0.125 m, scalar 0.0625 m
+        let fast = scene("[simulation]\ndt = 0.1\n[[emitter]]\ntype = \"wind\"\nposition = [1, 1, 1]\nhalf_size = [1, 1, 1]\ndirection = [1, 0, 0]\nspeed = 20\n");
+        let e = check_emitters(&fast, &d).unwrap_err();
+        assert!(e.contains("Courant") && e.contains("simulation.dt"), "{e}");
+        let tiny = scene("[[emitter]]\ntype = \"fire\"\nposition = [1, 1, 1]\nradius = 0.01\n");
+        let e = check_emitters(&tiny, &d).unwrap_err();
+        assert!(e.contains("radius") && e.contains("scalar cell"), "{e}");
+        let fine = scene("[[emitter]]\ntype = \"fire\"\nposition = [1, 1, 1]\nradius = 0.1\n");
+        check_emitters(&fine, &d).unwrap();
+    }
+}
