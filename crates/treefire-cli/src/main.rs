@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod bench_fire;
 mod bench_rods;
+mod interrupt;
 mod plot;
 mod run_cmd;
 mod tree_cmd;
@@ -65,8 +66,28 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            if let Some(i) = e.downcast_ref::<interrupt::Interrupted>() {
+                eprintln!("error: {i}");
+                return ExitCode::from(i.signal.exit_code());
+            }
+            eprintln!("error: {}", one_line(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, each cause once (errors that print
+/// their source inside their own message would otherwise repeat it).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string().replace('\n', " ");
+        if !msg.contains(&s) {
+            if !msg.is_empty() {
+                msg.push_str(": ");
+            }
+            msg.push_str(&s);
+        }
+    }
+    msg
 }

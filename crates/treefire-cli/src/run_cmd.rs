@@ -37,7 +37,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         scene.validate(&path).context("--duration")?;
     }
     prepare_out_dir(&args.out)?;
-    let built = World::from_scene(&scene)?;
+    let stop = crate::interrupt::StopFlags::install()?;
+    let scene_name = args.scene.as_deref().unwrap_or(Path::new("default scene")).display().to_string();
+    let built = World::from_scene(&scene).with_context(|| scene_name.clone())?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
@@ -64,7 +66,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
     write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
     let started = Instant::now();
     let mut last_report = Instant::now();
+    let mut stopped = None;
     for f in 1..=frames {
+        if let Some(signal) = stop.requested() {
+            stopped = Some((signal, f - 1));
+            break;
+        }
         world.step(dt);
         if f % every == 0 || f == frames {
             let row = world.metrics();
@@ -88,6 +95,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     let summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
+    if let Some((signal, done)) = stopped {
+        return crate::interrupt::finish_interrupted(&args.out, &mut rows, &world, &summary, signal, done, frames);
+    }
     world.fluid.write_temperature_slice(&args.out.join("temperature_slice.png"), 600.0, 4)?;
     write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     if !args.quiet {
