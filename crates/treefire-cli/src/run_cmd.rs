@@ -67,6 +67,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let started = Instant::now();
     let mut last_report = Instant::now();
     let mut stopped = None;
+    let mut last_csv_write = Instant::now();
     for f in 1..=frames {
         if let Some(signal) = stop.requested() {
             stopped = Some((signal, f - 1));
@@ -78,7 +79,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             csv.push_str(&row.to_csv());
             csv.push('\n');
             rows.push(row);
-            write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+            // Rewriting the whole file every row is quadratic in the run length:
+            // at most once per wall-clock second, and always at the end.
+            if f == frames || last_csv_write.elapsed().as_secs_f32() >= 1.0 {
+                write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+                last_csv_write = Instant::now();
+            }
             if !args.quiet && last_report.elapsed().as_secs_f32() > 5.0 {
                 last_report = Instant::now();
                 let done = f as f64 / frames as f64;
