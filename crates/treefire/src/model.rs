@@ -52,6 +52,9 @@ pub struct TreeStats {
 impl TreeModel {
     /// Builds the rods and the mesh of `graph` with wood density `rho` (kg m⁻³).
     pub fn build(graph: TreeGraph, mesh: &MeshParams, rho: f32) -> Result<TreeModel, MeshError> {
+        if graph.len() > crate::mesh::MAX_NODES {
+            return Err(MeshError::TooManyNodes { nodes: graph.len(), limit: crate::mesh::MAX_NODES });
+        }
         let rest = RodRestState::from_tree(&graph, rho);
         let mesh = BranchMesh::build(&graph, &rest, mesh, rho)?;
         Ok(TreeModel { graph, rest, mesh })

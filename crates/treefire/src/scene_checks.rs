@@ -1,6 +1,6 @@
 //! Up-front checks of a whole scene once its trees are built and its fire
 //! domain is known: combinations that each pass their own range check but
-//! cannot work together. Each refusal states the rule and what to change.
+//! cannot work together. Each refusal (or warning) states the rule and what to change.
 //! The rules are listed in `docs/reliability.md` ("Validation rules").
 
 use glam::Vec3;
@@ -79,7 +79,7 @@ pub fn check_domain_contains(domain: &FluidDomain, trees: &[(Vec3, Vec3)]) -> Re
 }
 
 /// Refuses a time step whose fastest emitter moves more than [`MAX_COURANT`]
-/// velocity cells per frame, and fire emitters too small to touch a scalar cell.
+/// velocity cells per frame.
 pub fn check_emitters(scene: &Scene, domain: &FluidDomain) -> Result<(), String> {
     let dt = scene.simulation.dt;
     let dx = domain.dx;
@@ -97,33 +97,44 @@ pub fn check_emitters(scene: &Scene, domain: &FluidDomain) -> Result<(), String>
                 MAX_COURANT * dx / speed
             ));
         }
-        if let Emitter::Fire(f) = e {
-            // A sphere of radius r always contains a scalar cell centre when
-            // r ≥ (√3/2)·h; below h/2 it may contain none.
-            let h = domain.scalar_dx();
-            if f.radius < 0.5 * h {
-                return Err(format!(
-                    "emitter[{i}]: fire radius {} m is under half the {h:.3} m scalar cell, so it may heat no cell; \
-                     use radius >= {:.3} m or a finer fire grid (fire.velocity_resolution)",
-                    f.radius,
-                    0.866 * h
-                ));
-            }
-        }
     }
     Ok(())
+}
+
+/// Warnings for fire emitters smaller than half a scalar cell: such a sphere
+/// may contain no cell centre and then heats nothing (a warning, not an error,
+/// because the scene still runs; the fire is just missing).
+pub fn tiny_flame_warnings(scene: &Scene, domain: &FluidDomain) -> Vec<String> {
+    // A sphere of radius r always contains a scalar cell centre when r ≥ (√3/2)·h.
+    let h = domain.scalar_dx();
+    scene
+        .emitters
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| match e {
+            Emitter::Fire(f) if f.radius < 0.5 * h => Some(format!(
+                "emitter[{i}]: fire radius {} m is under half the {h:.3} m scalar cell, so it may heat no cell; \
+                 use radius >= {:.3} m or a finer fire grid (fire.velocity_resolution)",
+                f.radius,
+                0.866 * h
+            )),
+            _ => None,
+        })
+        .collect()
 }
 
 /// All checks of this module, in the order [`crate::world::World::from_scene`] needs
 /// them: the domain holds the trees (explicit domains only; a fitted one holds
 /// them by construction), the emitters suit the grid and dt, the grid fits in memory.
-pub fn check_world(scene: &Scene, domain: &FluidDomain, trees: &[BurningTree]) -> Result<(), String> {
+/// Returns the warnings (see [`tiny_flame_warnings`]).
+pub fn check_world(scene: &Scene, domain: &FluidDomain, trees: &[BurningTree]) -> Result<Vec<String>, String> {
     if scene.domain.min.is_some() {
         let bounds: Vec<(Vec3, Vec3)> = trees.iter().map(|t| t.model.graph.bounds_with_radius()).collect();
         check_domain_contains(domain, &bounds)?;
     }
     check_emitters(scene, domain)?;
-    check_grid_memory(domain, available_memory())
+    check_grid_memory(domain, available_memory())?;
+    Ok(tiny_flame_warnings(scene, domain))
 }
 
 #[cfg(test)]
@@ -158,16 +169,17 @@ mod tests {
     }
 
     #[test]
-    fn fast_emitter_and_tiny_flame_are_refused() {
+    fn fast_emitter_is_refused_and_tiny_flame_warned() {
         let scene = |body: &str| Scene::parse(body, Path::new("s.toml")).unwrap();
         let d = domain(16, 2.0); // dx = 0.125 m, scalar 0.0625 m
         let fast = scene("[simulation]\ndt = 0.1\n[[emitter]]\ntype = \"wind\"\nposition = [1, 1, 1]\nhalf_size = [1, 1, 1]\ndirection = [1, 0, 0]\nspeed = 20\n");
         let e = check_emitters(&fast, &d).unwrap_err();
         assert!(e.contains("Courant") && e.contains("simulation.dt"), "{e}");
         let tiny = scene("[[emitter]]\ntype = \"fire\"\nposition = [1, 1, 1]\nradius = 0.01\n");
-        let e = check_emitters(&tiny, &d).unwrap_err();
-        assert!(e.contains("radius") && e.contains("scalar cell"), "{e}");
+        check_emitters(&tiny, &d).unwrap();
+        let w = tiny_flame_warnings(&tiny, &d);
+        assert!(w.len() == 1 && w[0].contains("radius") && w[0].contains("scalar cell"), "{w:?}");
         let fine = scene("[[emitter]]\ntype = \"fire\"\nposition = [1, 1, 1]\nradius = 0.1\n");
-        check_emitters(&fine, &d).unwrap();
+        assert!(tiny_flame_warnings(&fine, &d).is_empty());
     }
 }

@@ -75,7 +75,7 @@ impl World {
             trees.push(tree);
         }
         let domain = fire_domain(scene, &trees)?;
-        crate::scene_checks::check_world(scene, &domain, &trees).map_err(BuildError::Invalid)?;
+        warnings.extend(crate::scene_checks::check_world(scene, &domain, &trees).map_err(BuildError::Invalid)?);
         let fluid = FluidSolver::new(domain, &scene.fire, sim, scene.emitters.clone())
             .map_err(|e| BuildError::Invalid(e.to_string()))?;
         Ok(Built { world: World::new(sim.clone(), trees, fluid), warnings })

@@ -43,10 +43,18 @@ pub enum MeshError {
     /// The wood density is not a finite positive number.
     #[error("wood density must be finite and > 0 kg/m^3, got {0}")]
     BadDensity(f32),
+    /// The tree has more nodes than [`MAX_NODES`].
+    #[error("the tree has {nodes} nodes, more than the {limit} node limit for simulation (resample the skeleton more coarsely)")]
+    TooManyNodes { nodes: usize, limit: usize },
     /// The edge length would make an unreasonably large mesh.
     #[error("edge length {edge_length} m would give up to {estimate} vertices (limit {limit}); use a larger mesh.target_edge_length")]
     TooLarge { edge_length: f32, estimate: u64, limit: u64 },
 }
+
+/// Most nodes (particles) a simulated tree may have: about 9× the largest tree
+/// of [P17] Table 1 (22.8k particles). A 10⁶-node chain took minutes and
+/// ≈ 3.5 GB to mesh; importers still read such files (`tree convert` works).
+pub const MAX_NODES: usize = 200_000;
 
 /// Most vertices a build may make (about 10 GB of mesh data).
 pub const MAX_VERTICES: u64 = 100_000_000;

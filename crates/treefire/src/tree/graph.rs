@@ -22,11 +22,6 @@ pub const MAX_COORDINATE: f32 = 1e5;
 /// Largest branch radius, m (the thickest trunks are ≈ 6 m in radius).
 pub const MAX_RADIUS: f32 = 100.0;
 
-/// Most nodes a tree may have: about 9× the largest tree of [P17] Table 1
-/// (22.8k particles). A 10⁶-node chain would need ≈ 3.5 GB and minutes to mesh;
-/// resample such a skeleton (e.g. TreeQSM with a coarser cylinder length).
-pub const MAX_NODES: usize = 200_000;
-
 /// Largest leaf blade area, m².
 pub const MAX_LEAF_AREA: f32 = 100.0;
 
@@ -62,12 +57,6 @@ pub enum GraphError {
     /// A position coordinate is NaN or infinite.
     #[error("node {node}: position is not finite ({position:?})")]
     NonFinitePosition { node: usize, position: [f32; 3] },
-    /// More nodes than [`MAX_NODES`].
-    #[error(
-        "the tree has {nodes} nodes, more than the {} node limit (resample the skeleton more coarsely)",
-        MAX_NODES
-    )]
-    TooManyNodes { nodes: usize },
     /// A coordinate is farther than [`MAX_COORDINATE`] from the origin.
     #[error(
         "node {node}: position {position:?} m is more than {} m from the origin (recentre the model)",
@@ -183,9 +172,6 @@ impl TreeGraph {
         let n = nodes.len();
         if n == 0 {
             return Err(GraphError::Empty);
-        }
-        if n > MAX_NODES {
-            return Err(GraphError::TooManyNodes { nodes: n });
         }
         assert_eq!(parents.len(), n, "RawTree: one parent entry per node");
         for (i, nd) in nodes.iter().enumerate() {
