@@ -52,7 +52,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let exports = ExportSet::parse(&scene.output.export).context("--export")?;
     prepare_out_dir(&args.out)?;
-    let built = World::from_scene(&scene)?;
+    let stop = crate::interrupt::StopFlags::install()?;
+    let scene_name = args.scene.as_deref().unwrap_or(Path::new("default scene")).display().to_string();
+    let built = World::from_scene(&scene).with_context(|| scene_name.clone())?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
@@ -91,15 +93,26 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let mut progress = crate::progress::Progress::new(args.quiet, frames);
     let started = Instant::now();
+    let mut stopped = None;
+    let mut last_csv_write = Instant::now();
     for f in world.frame + 1..=frames {
+        if let Some(signal) = stop.requested() {
+            stopped = Some((signal, f - 1));
+            break;
+        }
         world.step(dt);
         if f % every == 0 || f == frames {
             let row = world.metrics();
             csv.push_str(&row.to_csv());
             csv.push('\n');
             rows.push(row);
-            write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
             exporter.write_step(&world)?;
+            // Rewriting the whole file every row is quadratic in the run length:
+            // at most once per wall-clock second, and always at the end.
+            if f == frames || last_csv_write.elapsed().as_secs_f32() >= 1.0 {
+                write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+                last_csv_write = Instant::now();
+            }
         }
         checkpointer.after_frame(f, &mut world, &scene, &rows)?;
         progress.update(f, rows.last().unwrap_or(&rows[0]));
@@ -110,6 +123,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         crate::run_plots::write_plots(&args.out.join("plots"), &rows)?;
     }
     let summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
+    if let Some((signal, done)) = stopped {
+        return crate::interrupt::finish_interrupted(&args.out, &mut rows, &world, &summary, signal, done, frames);
+    }
     world.fluid.write_temperature_slice(&args.out.join("temperature_slice.png"), 600.0, 4)?;
     write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     if !args.quiet {
