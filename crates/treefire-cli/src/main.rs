@@ -12,6 +12,7 @@ mod plot;
 mod run_cmd;
 mod tree_cmd;
 mod validate_cmd;
+mod view;
 
 /// Interactive wood combustion for botanical tree models (Pirk et al. 2017).
 #[derive(Parser)]
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Simulate a scene headless and write metrics.csv, summary.json and scene.toml.
     Run(run_cmd::RunArgs),
+    /// The interactive viewer: orbit, ignite, drag, wind, Table 2 sliders, timings.
+    View(view::ViewArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
     Validate(validate_cmd::ValidateArgs),
     /// Inspect, generate and convert tree files.
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => run_cmd::run(&a),
+        Command::View(a) => view::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
         Command::Bench(BenchCommand::Fire(a)) => bench_fire::run(&a),

@@ -11,12 +11,14 @@
 //! 5. mesh: skin to the rods, char deformation (Eq. 14), leaf positions.
 //!
 //! Crate layout: [`params`] (every parameter), [`tree`] (graph, importers,
-//! generator), [`rod`], [`mesh`], [`fluid`], [`combustion`], [`coupling`], [`export`].
+//! generator), [`rod`], [`mesh`], [`fluid`], [`combustion`], [`coupling`], [`export`],
+//! [`interact`] (the viewer's ignite, drag and wind tools, without a window).
 
 pub mod combustion;
 pub mod coupling;
 pub mod export;
 pub mod fluid;
+pub mod interact;
 pub mod mesh;
 pub mod metrics;
 pub mod model;

@@ -267,6 +267,29 @@ impl FluidSolver {
     pub fn emitters(&self) -> &[Emitter] {
         &self.emitters
     }
+    /// Adds an emitter while the fire runs (the viewer's tools); validated
+    /// first, the error names it `emitters[<new index>]`. Returns its index.
+    pub fn add_emitter(&mut self, e: Emitter) -> Result<usize, ParamError> {
+        e.validate(self.emitters.len())?;
+        self.emitters.push(e);
+        Ok(self.emitters.len() - 1)
+    }
+    /// Replaces emitter `index` (validated first; an unknown index is an error).
+    pub fn set_emitter(&mut self, index: usize, e: Emitter) -> Result<(), ParamError> {
+        e.validate(index)?;
+        let n = self.emitters.len();
+        let slot = self.emitters.get_mut(index).ok_or_else(|| ParamError {
+            field: format!("emitters[{index}]"),
+            value: format!("{index}"),
+            reason: format!("no such emitter ({n} exist)"),
+        })?;
+        *slot = e;
+        Ok(())
+    }
+    /// Removes emitter `index` (later indices shift down); returns it, or `None` if unknown.
+    pub fn remove_emitter(&mut self, index: usize) -> Option<Emitter> {
+        (index < self.emitters.len()).then(|| self.emitters.remove(index))
+    }
     /// Temperature excess over ambient, K, on the scalar grid (x fastest).
     pub fn temperature_excess(&self) -> &[f32] {
         &self.temp

@@ -1,0 +1,304 @@
+//! The viewer application: one thread, one loop. Every drawn frame:
+//! 1. the clock turns the wall time since the last frame into 0…3 fixed
+//!    simulation steps (`clock`), run on this thread before drawing;
+//! 2. the side panel's controls and sliders change the world (`panels`,
+//!    `table2`);
+//! 3. the mouse over the view moves the camera or runs a tool (`tools` →
+//!    `treefire::interact`);
+//! 4. the view is drawn (`sketch`), then egui draws the panels over wgpu.
+//!
+//! UI actions reach the `World` only between steps, through the same
+//! library calls the tests make.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Receiver};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use eframe::egui::{self, Color32, ColorImage, Sense};
+use treefire::params::CombustionParams;
+use treefire::scene::{Scene, TreeSpec};
+use treefire::world::World;
+
+use super::camera::Camera;
+use super::clock::SimClock;
+use super::panels::{self, Action};
+use super::sketch::{self, SketchScratch};
+use super::tools::{self, Tool, Tools};
+use super::{screenshot, table2};
+
+/// Most simulation steps per drawn frame.
+pub const MAX_STEPS_PER_FRAME: u32 = 3;
+
+/// `--frames` / `--screenshot`.
+#[derive(Debug, Clone, Default)]
+pub struct Script {
+    /// Drawn frames before exiting.
+    pub frames: Option<u64>,
+    /// Where to save the window after those frames.
+    pub screenshot: Option<PathBuf>,
+}
+
+/// How a scripted run ended (read by `view::run` after the window closed).
+#[derive(Debug, Default)]
+pub struct Outcome {
+    /// The error that ended it, if any.
+    pub error: Option<String>,
+    /// Frames drawn and their wall time, s.
+    pub frames: u64,
+    /// Wall time of the frames after the first, s.
+    pub seconds: f64,
+    /// Simulation steps run.
+    pub steps: u64,
+}
+
+/// Frames per second over the last second.
+struct Fps {
+    since: Instant,
+    count: u32,
+    value: f32,
+}
+
+impl Fps {
+    fn tick(&mut self) {
+        self.count += 1;
+        let s = self.since.elapsed().as_secs_f32();
+        if s >= 0.5 {
+            self.value = self.count as f32 / s;
+            self.count = 0;
+            self.since = Instant::now();
+        }
+    }
+}
+
+/// The running viewer.
+pub struct ViewerApp {
+    scene: Scene,
+    label: String,
+    world: World,
+    clock: SimClock,
+    playing: bool,
+    camera: Camera,
+    tool: Tool,
+    tools: Tools,
+    params: CombustionParams,
+    load_path: String,
+    status: String,
+    error: Option<String>,
+    fps: Fps,
+    last: Option<Instant>,
+    steps_avg: f32,
+    sketch: SketchScratch,
+    script: Script,
+    drawn: u64,
+    first_frame: Option<Instant>,
+    steps: u64,
+    shot: Option<Receiver<Arc<ColorImage>>>,
+    outcome: Arc<Mutex<Outcome>>,
+}
+
+impl ViewerApp {
+    /// A viewer of `world`, built from `scene` (named `label`).
+    pub fn new(scene: Scene, label: String, world: World, script: Script, outcome: Arc<Mutex<Outcome>>) -> Self {
+        let mut camera = Camera::default();
+        camera.fit(&world);
+        ViewerApp {
+            params: scene.combustion.clone(),
+            clock: SimClock::new(scene.simulation.dt, MAX_STEPS_PER_FRAME),
+            load_path: String::new(),
+            status: format!("{label}: {} tree(s)", world.trees.len()),
+            scene,
+            label,
+            world,
+            playing: true,
+            camera,
+            tool: Tool::Orbit,
+            tools: Tools::default(),
+            error: None,
+            fps: Fps { since: Instant::now(), count: 0, value: 0.0 },
+            last: None,
+            steps_avg: 0.0,
+            sketch: SketchScratch::default(),
+            script,
+            drawn: 0,
+            first_frame: None,
+            steps: 0,
+            shot: None,
+            outcome,
+        }
+    }
+
+    /// Rebuilds the world from the scene, keeping the sliders' values.
+    fn reset(&mut self) {
+        match World::from_scene(&self.scene) {
+            Ok(b) => {
+                self.world = b.world;
+                table2::apply(&mut self.world, &self.params);
+                self.tools = Tools::default();
+                self.clock = SimClock::new(self.scene.simulation.dt, MAX_STEPS_PER_FRAME);
+                self.status = format!("{}: reset", self.label);
+                self.error = None;
+            }
+            Err(e) => self.error = Some(format!("reset: {e}")),
+        }
+    }
+
+    /// Loads a scene or a tree file; on failure the error is shown and the current world kept.
+    fn load(&mut self, path: &str) {
+        match load_scene(Path::new(path), &self.scene) {
+            Ok((scene, world, warnings)) => {
+                self.params = scene.combustion.clone();
+                self.scene = scene;
+                self.world = world;
+                self.tools = Tools::default();
+                self.clock = SimClock::new(self.scene.simulation.dt, MAX_STEPS_PER_FRAME);
+                self.camera.fit(&self.world);
+                self.label = path.to_string();
+                self.status = format!("loaded {path}: {} tree(s){}", self.world.trees.len(), warn_note(&warnings));
+                self.error = None;
+            }
+            Err(e) => self.error = Some(format!("{e:#}").replace('\n', " ")),
+        }
+    }
+
+    fn step_simulation(&mut self, n: u32) {
+        let dt = self.scene.simulation.dt;
+        for _ in 0..n {
+            self.world.step(dt);
+        }
+        self.steps += n as u64;
+    }
+
+    /// `--frames` / `--screenshot`: after N frames, capture, save, close.
+    fn script(&mut self, ctx: &egui::Context) {
+        let Some(n) = self.script.frames else { return };
+        if self.drawn == n {
+            if self.script.screenshot.is_some() {
+                let (tx, rx) = channel();
+                ctx.request_screenshot(move |img| {
+                    let _ = tx.send(img);
+                });
+                self.shot = Some(rx);
+            } else {
+                self.finish(ctx, None);
+            }
+        }
+        if let (Some(rx), Some(path)) = (&self.shot, &self.script.screenshot) {
+            if let Ok(img) = rx.try_recv() {
+                let err = screenshot::save_png(path, &img).err().map(|e| format!("{e:#}"));
+                self.finish(ctx, err);
+            } else if self.drawn > n + 300 {
+                self.finish(ctx, Some("the window system returned no screenshot after 300 frames".into()));
+            }
+        }
+    }
+
+    fn finish(&mut self, ctx: &egui::Context, error: Option<String>) {
+        if let Ok(mut o) = self.outcome.lock() {
+            o.error = error;
+            o.frames = self.drawn;
+            o.seconds = self.first_frame.map_or(0.0, |t| t.elapsed().as_secs_f64());
+            o.steps = self.steps;
+        }
+        self.shot = None;
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+}
+
+fn warn_note(w: &[String]) -> String {
+    if w.is_empty() {
+        String::new()
+    } else {
+        format!(" ({} warning(s): {})", w.len(), w[0])
+    }
+}
+
+/// A scene file as is, or a tree file placed alone in `current`'s settings
+/// (no emitters: light it with the ignite tool).
+fn load_scene(path: &Path, current: &Scene) -> anyhow::Result<(Scene, World, Vec<String>)> {
+    if path.as_os_str().is_empty() {
+        anyhow::bail!("type the path of a scene (.toml) or tree file first");
+    }
+    let scene = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        Scene::load(path)?
+    } else {
+        if !path.is_file() {
+            anyhow::bail!("{}: no such file", path.display());
+        }
+        let mut s = current.clone();
+        s.trees = vec![TreeSpec { file: Some(path.to_path_buf()), ..Default::default() }];
+        s.emitters.clear();
+        s.domain.min = None;
+        s.domain.max = None;
+        s
+    };
+    let built = World::from_scene(&scene)?;
+    Ok((scene, built.world, built.warnings))
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let now = Instant::now();
+        let real_dt = self.last.map_or(0.0, |t| (now - t).as_secs_f32());
+        self.last = Some(now);
+        self.first_frame.get_or_insert(now);
+        let n = if self.playing { self.clock.advance(real_dt) } else { 0 };
+        self.step_simulation(n);
+        self.steps_avg = 0.9 * self.steps_avg + 0.1 * n as f32;
+
+        let mut action = Action::None;
+        egui::Panel::right("controls").resizable(false).exact_size(320.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                action = panels::controls(
+                    ui,
+                    &mut self.playing,
+                    &mut self.tool,
+                    &mut self.load_path,
+                    &self.status,
+                    self.error.as_deref(),
+                );
+                ui.separator();
+                if panels::parameters(ui, &mut self.params) {
+                    table2::apply(&mut self.world, &self.params);
+                }
+                ui.separator();
+                panels::timings(ui, &self.world, self.fps.value, self.steps_avg);
+            });
+        });
+        match action {
+            Action::None => {}
+            Action::Reset => self.reset(),
+            Action::Step => self.step_simulation(1),
+            Action::Load(p) => self.load(&p),
+            Action::StopWind => {
+                self.tools.wind.stop(&mut self.world);
+                self.status = "wind off".into();
+            }
+        }
+
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+            sketch::draw(&ui.painter_at(rect), rect, &self.camera, &self.world, &mut self.sketch);
+            let hud =
+                format!("{}   t = {:.2} s   {}", self.label, self.world.time, if self.playing { "" } else { "paused" });
+            ui.painter().text(
+                rect.min + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                hud,
+                egui::FontId::monospace(13.0),
+                Color32::WHITE,
+            );
+            if let Some(msg) =
+                tools::handle(ui, &response, rect, &mut self.camera, self.tool, &mut self.tools, &mut self.world)
+            {
+                self.status = msg;
+            }
+        });
+
+        self.fps.tick();
+        self.drawn += 1;
+        self.script(&ctx);
+        ctx.request_repaint();
+    }
+}

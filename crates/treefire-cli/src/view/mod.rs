@@ -1,0 +1,120 @@
+//! `treefire view [SCENE] [--frames N] [--screenshot PATH]`: the interactive
+//! viewer ([P17] §7). A window (winit 0.30 through eframe 0.37, drawn with
+//! wgpu) with the 3D view, the ignite / drag / wind tools, play / pause /
+//! step / reset, loading, the Table 2 sliders and the timings.
+//!
+//! - `app`: the application and its frame loop;
+//! - `clock`: fixed simulation steps decoupled from drawing;
+//! - `camera`: orbit camera, rays for picking;
+//! - `tools`: mouse → camera and `treefire::interact`;
+//! - `panels`, `table2`: the side panel and its sliders;
+//! - `sketch`: the view drawn with egui's painter;
+//! - `screenshot`: PNG of the window.
+
+mod app;
+mod camera;
+mod clock;
+mod panels;
+mod screenshot;
+mod sketch;
+mod table2;
+mod tools;
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use eframe::egui;
+use treefire::scene::Scene;
+use treefire::world::World;
+use treefire::world_builder::default_scene;
+
+use app::{Outcome, Script, ViewerApp};
+
+/// What to tell a user without a GPU adapter.
+const NO_ADAPTER_HINT: &str =
+    "no usable GPU adapter (for a software one install Mesa's Vulkan driver: apt-get install mesa-vulkan-drivers)";
+
+#[derive(Args)]
+pub struct ViewArgs {
+    /// Scene file (TOML). Without it, the built-in default scene.
+    pub scene: Option<PathBuf>,
+    /// Draw this many frames, then exit (with --screenshot: after saving it).
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Save the window as a PNG after --frames frames (default 60), then exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Window width, logical pixels.
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    /// Window height, logical pixels.
+    #[arg(long, default_value_t = 800)]
+    pub height: u32,
+}
+
+pub fn run(args: &ViewArgs) -> Result<()> {
+    let (scene, label) = match &args.scene {
+        Some(p) => (Scene::load(p)?, p.display().to_string()),
+        None => (default_scene(), "default scene".to_string()),
+    };
+    let built = World::from_scene(&scene)?;
+    for w in &built.warnings {
+        eprintln!("warning: {w}");
+    }
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        bail!(
+            "cannot open a window: neither DISPLAY nor WAYLAND_DISPLAY is set (headless? try xvfb-run treefire view …)"
+        );
+    }
+    let script =
+        Script { frames: args.frames.or(args.screenshot.as_ref().map(|_| 60)), screenshot: args.screenshot.clone() };
+    let scripted = script.frames.is_some();
+    let outcome = Arc::new(Mutex::new(Outcome::default()));
+    let mut options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title(format!("treefire — {label}"))
+            .with_inner_size([args.width as f32, args.height as f32]),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    // Draw as fast as the machine can (the fps the timing panel reports), not at the display rate.
+    options.wgpu_options.surface.present_mode = eframe::wgpu::PresentMode::AutoNoVsync;
+    let world = built.world;
+    let out = outcome.clone();
+    let result = eframe::run_native(
+        "treefire",
+        options,
+        Box::new(move |cc| {
+            if cc.wgpu_render_state.is_none() {
+                return Err(NO_ADAPTER_HINT.into());
+            }
+            Ok(Box::new(ViewerApp::new(scene, label, world, script, out)))
+        }),
+    );
+    if let Err(e) = result {
+        let msg = e.to_string();
+        let adapter = msg.to_lowercase().contains("adapter") || matches!(e, eframe::Error::Wgpu(_));
+        if adapter {
+            bail!("cannot start the viewer: {msg}; {NO_ADAPTER_HINT}");
+        }
+        bail!("cannot open a window: {msg}");
+    }
+    let o = outcome.lock().map_err(|_| anyhow::anyhow!("viewer state poisoned"))?;
+    if let Some(e) = &o.error {
+        bail!("{e}");
+    }
+    if scripted {
+        if let Some(p) = &args.screenshot {
+            std::fs::metadata(p).with_context(|| format!("{}: screenshot missing after the run", p.display()))?;
+            eprintln!("treefire view: wrote {}", p.display());
+        }
+        let fps = if o.seconds > 0.0 { (o.frames.saturating_sub(1)) as f64 / o.seconds } else { 0.0 };
+        eprintln!(
+            "treefire view: {} frames in {:.1} s ({fps:.1} frames/s), {} simulation steps",
+            o.frames, o.seconds, o.steps
+        );
+    }
+    Ok(())
+}

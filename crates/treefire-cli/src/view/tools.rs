@@ -1,0 +1,154 @@
+//! Mouse input over the 3D view: camera (orbit with the left button in the
+//! orbit tool or the right button always, pan with the middle button or
+//! shift + left, zoom with the wheel) and the ignite / drag / wind tools,
+//! which call `treefire::interact` exactly as the tests do.
+
+use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Response, Stroke};
+use treefire::glam::Vec3;
+use treefire::interact::wind::drag_on_ground;
+use treefire::interact::{ignite, pick, Drag, Ray, UserWind, DRAG_STIFFNESS, IGNITE_SECONDS};
+use treefire::world::World;
+
+use super::camera::Camera;
+
+/// What a left click-drag in the view does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tool {
+    /// Orbit the camera.
+    Orbit,
+    /// Click a branch: a torch burns there for a few seconds.
+    Ignite,
+    /// Grab a branch and pull; release and it sways back.
+    Drag,
+    /// Click-drag on the ground: wind along the drag, stronger the longer.
+    Wind,
+}
+
+/// Tool state kept between frames.
+#[derive(Debug, Default)]
+pub struct Tools {
+    /// A grab in progress.
+    pub drag: Option<Drag>,
+    /// The user's wind emitter.
+    pub wind: UserWind,
+    /// Where a wind drag started on the ground plane, m.
+    pub wind_from: Option<Vec3>,
+    /// Height of the wind drag plane, m.
+    pub wind_y: f32,
+}
+
+/// The ray under screen point `p` of the view `rect`.
+pub fn ray_at(camera: &Camera, rect: Rect, p: Pos2) -> Option<Ray> {
+    camera.ray(p.x - rect.min.x, p.y - rect.min.y, rect.width(), rect.height())
+}
+
+/// Handles this frame's pointer input over the view; returns a status line for what a tool did.
+pub fn handle(
+    ui: &egui::Ui,
+    response: &Response,
+    rect: Rect,
+    camera: &mut Camera,
+    tool: Tool,
+    tools: &mut Tools,
+    world: &mut World,
+) -> Option<String> {
+    let shift = ui.input(|i| i.modifiers.shift);
+    let delta = response.drag_delta();
+    if response.dragged_by(PointerButton::Middle) || (shift && response.dragged_by(PointerButton::Primary)) {
+        camera.pan(delta.x, delta.y, rect.height());
+        return None;
+    }
+    if response.dragged_by(PointerButton::Secondary)
+        || (tool == Tool::Orbit && response.dragged_by(PointerButton::Primary))
+    {
+        camera.orbit(delta.x, delta.y);
+    }
+    if response.hovered() {
+        let wheel = ui.input(|i| i.smooth_scroll_delta.y);
+        if wheel != 0.0 {
+            camera.zoom(wheel);
+        }
+    }
+    let pointer = response.interact_pointer_pos().or(response.hover_pos());
+    let ray = pointer.and_then(|p| ray_at(camera, rect, p));
+    match tool {
+        Tool::Orbit => None,
+        Tool::Ignite if response.clicked_by(PointerButton::Primary) => {
+            let hit = ray.as_ref().and_then(|r| pick(world, r))?;
+            Some(match ignite(world, &hit, IGNITE_SECONDS) {
+                Ok(_) => format!("torch on tree {} at {:.2?} for {IGNITE_SECONDS} s", hit.tree, hit.point.to_array()),
+                Err(e) => format!("ignite: {e}"),
+            })
+        }
+        Tool::Ignite => None,
+        Tool::Drag => drag_tool(response, camera, tools, world, ray),
+        Tool::Wind => wind_tool(ui, response, rect, camera, tools, world, ray),
+    }
+}
+
+fn drag_tool(
+    response: &Response,
+    camera: &Camera,
+    tools: &mut Tools,
+    world: &mut World,
+    ray: Option<Ray>,
+) -> Option<String> {
+    if response.drag_started_by(PointerButton::Primary) {
+        let hit = ray.as_ref().and_then(|r| pick(world, r))?;
+        tools.drag = Drag::start(world, &hit, camera.forward(), DRAG_STIFFNESS);
+        return tools.drag.map(|d| format!("grabbed particle {} of tree {}", d.particle, d.tree));
+    }
+    if let (Some(d), Some(r)) = (tools.drag, ray) {
+        if response.dragged_by(PointerButton::Primary) {
+            d.update(world, &r);
+        }
+    }
+    if response.drag_stopped() {
+        if let Some(d) = tools.drag.take() {
+            d.release(world);
+            return Some("released".into());
+        }
+    }
+    None
+}
+
+fn wind_tool(
+    ui: &egui::Ui,
+    response: &Response,
+    rect: Rect,
+    camera: &Camera,
+    tools: &mut Tools,
+    world: &mut World,
+    ray: Option<Ray>,
+) -> Option<String> {
+    if response.drag_started_by(PointerButton::Primary) {
+        tools.wind_y = ray.as_ref().and_then(|r| pick(world, r)).map_or(camera.target.y, |h| h.point.y);
+        let p = Vec3::new(0.0, tools.wind_y, 0.0);
+        tools.wind_from = ray.and_then(|r| r.hit_plane(p, Vec3::Y));
+    }
+    let from = tools.wind_from?;
+    let start = ui.ctx().input(|i| i.pointer.press_origin());
+    let (a, b) = match (start.and_then(|s| ray_at(camera, rect, s)), ray) {
+        (Some(s), Some(r)) => drag_on_ground(&s, &r, tools.wind_y).unwrap_or((from, from)),
+        _ => (from, from),
+    };
+    // The arrow of the wind being set.
+    let vp = camera.view_proj(rect.width() / rect.height());
+    let scr =
+        |p: Vec3| camera.project(&vp, p, rect.width(), rect.height()).map(|(x, y, _)| rect.min + egui::vec2(x, y));
+    if let (Some(p), Some(q)) = (scr(a), scr(b)) {
+        ui.painter().arrow(p, q - p, Stroke::new(3.0, Color32::from_rgb(120, 200, 255)));
+    }
+    if response.drag_stopped() {
+        tools.wind_from = None;
+        return Some(match tools.wind.from_drag(world, a, b) {
+            Ok(()) if tools.wind.speed > 0.0 => {
+                let d = tools.wind.direction;
+                format!("wind {:.1} m/s toward ({:.2}, {:.2}, {:.2})", tools.wind.speed, d.x, d.y, d.z)
+            }
+            Ok(()) => "wind off".into(),
+            Err(e) => format!("wind: {e}"),
+        });
+    }
+    None
+}
