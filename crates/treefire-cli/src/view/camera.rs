@@ -65,7 +65,7 @@ impl Camera {
         }
         let radius = (0.5 * (hi - lo).length()).max(0.1);
         self.target = 0.5 * (lo + hi);
-        self.distance = 1.15 * radius / (0.5 * self.fov_y).sin();
+        self.distance = 1.6 * radius / (0.5 * self.fov_y).sin();
     }
 
     /// The ray under pixel (`px`, `py`) of a `w` × `h` viewport (origin top left).

@@ -36,7 +36,7 @@ pub fn controls(
     let mut action = Action::None;
     ui.heading("treefire");
     ui.horizontal(|ui| {
-        if ui.button(if *playing { "⏸ Pause" } else { "▶ Play" }).clicked() {
+        if ui.button(if *playing { "Pause" } else { "Play" }).clicked() {
             *playing = !*playing;
         }
         if ui.add_enabled(!*playing, egui::Button::new("Step")).clicked() {
@@ -50,9 +50,9 @@ pub fn controls(
     ui.label("Tool (right drag orbits, middle or shift drag pans, wheel zooms)");
     ui.horizontal(|ui| {
         ui.selectable_value(tool, Tool::Orbit, "Orbit");
-        ui.selectable_value(tool, Tool::Ignite, "🔥 Ignite").on_hover_text("click a branch");
-        ui.selectable_value(tool, Tool::Drag, "✋ Drag").on_hover_text("grab a branch and pull");
-        ui.selectable_value(tool, Tool::Wind, "💨 Wind").on_hover_text("drag along the ground: direction and strength");
+        ui.selectable_value(tool, Tool::Ignite, "Ignite").on_hover_text("click a branch");
+        ui.selectable_value(tool, Tool::Drag, "Drag").on_hover_text("grab a branch and pull");
+        ui.selectable_value(tool, Tool::Wind, "Wind").on_hover_text("drag along the ground: direction and strength");
     });
     if *tool == Tool::Wind && ui.button("Stop wind").clicked() {
         action = Action::StopWind;

@@ -9,12 +9,15 @@ use treefire::interact::Ray;
 use treefire::scene::Scene;
 use treefire::world::World;
 
-/// A vertical stick of `length` and `radius` (m) at the origin in a still, cold world.
+/// A vertical stick of `length` and `radius` (m) at the origin in a still, cold
+/// world; breaking off (a 0.2 m pull on a 1 m stick snaps it at the green-wood strain limit).
 pub fn stick_world(length: f32, radius: f32) -> World {
     let text = format!(
         r#"
 [fire]
 velocity_resolution = 16
+[rods]
+breaking = false
 [domain]
 min = [-0.6, -0.1, -0.6]
 max = [0.6, {top}, 0.6]
