@@ -70,7 +70,7 @@ impl UserWind {
     /// emitter the first time; a zero direction or speed turns it off.
     pub fn set(&mut self, world: &mut World, direction: Vec3, speed: f32) -> Result<(), ParamError> {
         let dir = direction.normalize_or_zero();
-        if dir == Vec3::ZERO || !(speed > 0.0) {
+        if dir == Vec3::ZERO || speed.is_nan() || speed <= 0.0 {
             self.stop(world);
             return Ok(());
         }
