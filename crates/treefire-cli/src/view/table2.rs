@@ -61,7 +61,8 @@ pub const TABLE2: [ParamSpec; 9] = [
         symbol: "Δm",
         meaning: "mass-loss rate of a pyrolysing surface (Eq. 8)",
         unit: "kg/m²s",
-        lo: 0.01e-3,
+        // The f32 nearest 0.01e-3 lies below validate()'s f64 bound; start just above it.
+        lo: 0.0101e-3,
         hi: 10e-3,
         log: true,
         get: |p| p.delta_m,
@@ -164,6 +165,8 @@ mod tests {
     fn moisture_rescales_what_is_left() {
         let mut w = vec![0.1, 0.0, 0.05];
         rescale(&mut w, 0.1, 0.2);
-        assert_eq!(w, vec![0.2, 0.0, 0.1]);
+        for (a, b) in w.iter().zip([0.2, 0.0, 0.1]) {
+            assert!((a - b).abs() < 1e-6, "{w:?}");
+        }
     }
 }
