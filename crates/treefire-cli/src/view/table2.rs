@@ -82,7 +82,7 @@ pub const TABLE2: [ParamSpec; 9] = [
         symbol: "b_dry",
         meaning: "heat transfer of dry wood (Eq. 9, 12)",
         unit: "1/s",
-        lo: 0.03,
+        lo: 0.0301, // f32 0.03 lies below validate()'s f64 bound
         hi: 1.0,
         log: true,
         get: |p| p.b_dry,
@@ -102,8 +102,8 @@ pub const TABLE2: [ParamSpec; 9] = [
         symbol: "a",
         meaning: "heat diffusion along the bark (Eq. 12)",
         unit: "m²/s",
-        lo: 0.1e-7,
-        hi: 1.0e-7,
+        lo: 0.101e-7, // f32 0.1e-7 lies below validate()'s f64 bound
+        hi: 0.999e-7, // f32 1e-7 lies above the bound
         log: true,
         get: |p| p.a,
         set: |p, v| p.a = v,
