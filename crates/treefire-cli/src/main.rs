@@ -18,6 +18,7 @@ mod run_plots;
 mod sweep_cmd;
 mod tree_cmd;
 mod validate_cmd;
+mod view;
 
 /// Interactive wood combustion for botanical tree models (Pirk et al. 2017).
 #[derive(Parser)]
@@ -33,6 +34,8 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Run every combination of scene values (--set KEY=V1,V2,…) and combine the summaries into one CSV.
     Sweep(sweep_cmd::SweepArgs),
+    /// The interactive viewer: orbit, ignite, drag, wind, Table 2 sliders, timings.
+    View(view::ViewArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
     Validate(validate_cmd::ValidateArgs),
     /// Inspect, generate and convert tree files.
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => run_cmd::run(&a),
         Command::Sweep(a) => sweep_cmd::run(&a),
+        Command::View(a) => view::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
         Command::Bench(BenchArgs { command: Some(BenchCommand::Fire(a)), .. }) => bench_fire::run(&a),
