@@ -135,6 +135,18 @@ pub struct CombustionParams {
     /// 100–300 W a burning stick releases (Heskestad: L = 0.235·Q^0.4 − 1.02·D
     /// ≈ 0.1 m). 0 disables flame contact.
     pub flame_length: f32,
+    /// Blow-off speed of the wood's flames, m s⁻¹, range [0, 200], default 10
+    /// (0 disables blow-off). An element's sub-grid flame (its felt flame
+    /// temperature and its heat to the air) is scaled by
+    /// `combustion::blow_off::blow_off_factor`: whole up to half this speed
+    /// of the grid air at the element, gone at this speed.
+    ///
+    /// Departure from [P17]: the paper has no blow-off. Small diffusion
+    /// flames on thin fuels blow off in air streams of a few to ~10–15 m/s
+    /// (Damköhler-number extinction; Fernandez-Pello & Hirano 1983), while
+    /// fire plumes of 1–3 m/s keep them; 10 m/s leaves every plume speed of
+    /// our scenes alone and lets a strong gust put a fire out ([P17] Fig. 11).
+    pub blow_off_speed: f32,
     /// Hottest air the wood's flames can make, °C, range [100, 3000], default 1300.
     /// The heat an element gives the air falls linearly to zero as the grid air
     /// around it approaches this (`sources::air_heating_fraction`).
@@ -174,6 +186,7 @@ impl Default for CombustionParams {
             critical_mass_flux: 2.5e-3,
             flame_temperature: 800.0,
             flame_length: 0.06,
+            blow_off_speed: 10.0,
             max_air_temperature: 1300.0,
             leaf_areal_mass: 0.1,
             naive: false,
@@ -204,6 +217,7 @@ impl CombustionParams {
         c("t1", self.t1, 0.0, 1500.0, "degC")?;
         c("max_air_temperature", self.max_air_temperature, 100.0, 3000.0, "degC")?;
         c("flame_length", self.flame_length, 0.0, 10.0, "m")?;
+        c("blow_off_speed", self.blow_off_speed, 0.0, 200.0, "m s^-1")?;
         c("flame_temperature", self.flame_temperature, 0.0, 2000.0, "degC")?;
         c("critical_mass_flux", self.critical_mass_flux, 0.0, 0.1, "kg m^-2 s^-1")?;
         c("leaf_areal_mass", self.leaf_areal_mass, 0.01, 2.0, "kg m^-2")?;

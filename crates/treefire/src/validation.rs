@@ -84,6 +84,7 @@ pub fn constant_exposure(
     let mut s = SurfaceState::new(el.area.clone(), el.depth.clone(), params.rho, t_amb, params.moisture);
     let mut out = SurfaceSources::new(n);
     let air = vec![t_air; n];
+    let still = vec![0.0; n];
     let mut lap = vec![0.0; n];
     let dt = 0.03f32;
     let m0: f64 = s.m0.iter().map(|&m| m as f64).sum();
@@ -92,7 +93,7 @@ pub fn constant_exposure(
     let mut c = Curve::default();
     for f in 1..=frames {
         model.mesh.apply_laplacian(&s.t_s, &mut lap);
-        s.step(params, t_amb, &air, &lap, dt, &mut out);
+        s.step(params, t_amb, &air, &still, &lap, dt, &mut out);
         if f % stride == 0 {
             c.t.push(f as f64 * dt as f64);
             c.mlr.push(-out.dm_dt.iter().map(|&d| d as f64).sum::<f64>());

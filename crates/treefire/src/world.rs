@@ -52,9 +52,11 @@ pub struct BurningTree {
     pub rod_params: RodParams,
     burnt: coupling::burnt_mechanics::BurntMechanics,
     t_air: Vec<f32>,
+    air_speed: Vec<f32>,
     laplacian: Vec<f32>,
     sources: SurfaceSources,
     leaf_t_air: Vec<f32>,
+    leaf_air_speed: Vec<f32>,
     leaf_sources: SurfaceSources,
     /// Char offset H_off per surface element, m ([P17] Eq. 14).
     h_off: Vec<f32>,
@@ -82,9 +84,11 @@ impl BurningTree {
             element_centres: el.centre.clone(),
             leaf_positions,
             t_air: vec![t_amb; n],
+            air_speed: vec![0.0; n],
             laplacian: vec![0.0; n],
             sources: SurfaceSources::new(n),
             leaf_t_air: vec![t_amb; nl],
+            leaf_air_speed: vec![0.0; nl],
             leaf_sources: SurfaceSources::new(nl),
             h_off: vec![0.0; n],
             around: VertexTriangles::new(&model.mesh.triangles, model.mesh.vertex_count()),
@@ -143,6 +147,8 @@ impl BurningTree {
     fn combust(&mut self, fluid: &FluidSolver, t_amb: f32, dt: f32) {
         coupling::air::sample_air_temperature(fluid, &self.element_centres, &mut self.t_air);
         coupling::air::sample_air_temperature(fluid, &self.leaf_positions, &mut self.leaf_t_air);
+        coupling::air::sample_air_speed(fluid, &self.element_centres, &mut self.air_speed);
+        coupling::air::sample_air_speed(fluid, &self.leaf_positions, &mut self.leaf_air_speed);
         self.model.mesh.apply_laplacian(&self.surface.t_s, &mut self.laplacian);
         let adj = &self.model.mesh.adjacency;
         let s = &mut self.surface;
@@ -156,8 +162,8 @@ impl BurningTree {
             &mut self.exposure_next,
         );
         std::mem::swap(&mut s.exposure, &mut self.exposure_next);
-        self.surface.step(&self.params, t_amb, &self.t_air, &self.laplacian, dt, &mut self.sources);
-        self.leaves.step(&self.params, t_amb, &self.leaf_t_air, dt, &mut self.leaf_sources);
+        self.surface.step(&self.params, t_amb, &self.t_air, &self.air_speed, &self.laplacian, dt, &mut self.sources);
+        self.leaves.step(&self.params, t_amb, &self.leaf_t_air, &self.leaf_air_speed, dt, &mut self.leaf_sources);
     }
 
     /// Stage 3a: the heat and smoke of this frame into the fire grid.

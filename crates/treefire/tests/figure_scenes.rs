@@ -210,21 +210,32 @@ fn fig11_bush_ignites_the_tree_through_the_air() {
 }
 
 #[test]
-#[ignore = "does not reproduce: a 12–30 m/s gust fans the flames (heat release rises), see scenes/README.md"]
 fn fig11_gust_extinguishes_the_burning_tree() {
     let over = [("fire.velocity_resolution", "16"), ("tree[0].particles", "400")];
     let gust = run(&scene("fig11_gust", &over), 10);
     let mut calm_over = over.to_vec();
-    calm_over.push(("emitter[1].speed", "0"));
+    // The same run without the gust: the wind emitter starts after the end.
+    // (speed = 0 would hold the air still inside its box instead.)
+    calm_over.push(("emitter[1].end", "101"));
+    calm_over.push(("emitter[1].start", "100"));
     let calm = run(&scene("fig11_gust", &calm_over), 10);
     show("fig11_gust", &gust);
     show("fig11_calm", &calm);
     let before = gust.mean_hrr(8.0, 10.0);
-    let (g, c) = (gust.mean_hrr(16.0, 24.0), calm.mean_hrr(16.0, 24.0));
-    eprintln!("fig11_gust: heat release before the gust {before:.0} W; after it (16–24 s) {g:.0} W with the gust, {c:.0} W without");
+    // The gust blows from 10 s to 24 s; the tree is judged 2–8 s after it.
+    let (g, c) = (gust.mean_hrr(26.0, 32.0), calm.mean_hrr(26.0, 32.0));
+    let during = gust.mean_hrr(12.0, 24.0);
+    let last = gust.hrr()[gust.t.len() - 1];
+    eprintln!(
+        "fig11_gust: heat release before the gust {before:.0} W, during it {during:.0} W; after it (26–32 s) \
+         {g:.0} W with the gust, {c:.0} W without; at 32 s {last:.0} W"
+    );
     assert!(before > 10.0 * FLAME_W, "the tree burns before the gust");
+    assert!(c > 0.5 * before, "without the gust the tree keeps burning");
     assert!(g < 0.5 * c, "the gust cuts the fire");
-    assert!(g < 0.5 * before, "the fire falls after the gust");
+    assert!(g < 0.02 * before && last < 0.02 * before, "the tree is out after the gust: {g} W, {last} W");
+    let burning = gust.burning[gust.t.len() - 1];
+    assert!(burning < 0.01, "nothing still burns after the gust: burning fraction {burning}");
 }
 
 #[test]

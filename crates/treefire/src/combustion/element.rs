@@ -4,7 +4,7 @@
 //! mass-loss rate follows from k (Eq. 7 with char insulation, the naive
 //! model, or a leaf's blade) differs, and the caller passes it in.
 
-use super::{heat_transfer, moisture, pyrolysis, sources};
+use super::{blow_off, heat_transfer, moisture, pyrolysis, sources};
 use crate::params::CombustionParams;
 
 /// An element's state before the step.
@@ -20,6 +20,8 @@ pub struct ElementIn {
     pub exposure: f32,
     /// Air temperature of the grid at the element, °C.
     pub t_air: f32,
+    /// Air speed of the grid at the element, m s⁻¹ (flame blow-off).
+    pub air_speed: f32,
     /// Surface diffusion coefficient a, m² s⁻¹ (0 for leaves).
     pub a: f32,
     /// ∇²T_s from the mesh's graph Laplacian, °C m⁻² (0 for leaves).
@@ -62,7 +64,8 @@ pub fn advance(
     mass_rate: impl Fn(f32, f32) -> f32,
 ) -> ElementOut {
     let b = moisture::heat_transfer_coefficient(e.w, p.b_dry, p.b_wet_ratio * p.b_dry);
-    let felt = heat_transfer::felt_air_temperature(e.t_air, e.exposure, p.flame_temperature);
+    let kept = blow_off::blow_off_factor(e.air_speed, p.blow_off_speed);
+    let felt = heat_transfer::felt_air_temperature(e.t_air, e.exposure * kept, p.flame_temperature);
     let dts = heat_transfer::surface_temperature_rate(e.a, e.laplacian, b, felt, e.t_s);
     let dw = if e.w > 0.0 { moisture::evaporation_rate(p.w, e.t_s, t_amb) } else { 0.0 };
     let k = if e.m > 0.0 { pyrolysis::reaction_rate(e.t_s, p.t0, p.t1, p.delta_m) } else { 0.0 };
@@ -70,7 +73,7 @@ pub fn advance(
     let dm_dt = (m - e.m) / dt;
     let w = moisture::step_moisture(e.w, dw, dt);
     let dw_dt = (w - e.w) / dt;
-    let flame = sources::flaming_fraction(-dm_dt / e.a0, p.critical_mass_flux);
+    let flame = sources::flaming_fraction(-dm_dt / e.a0, p.critical_mass_flux) * kept;
     ElementOut {
         m,
         w,

@@ -55,9 +55,19 @@ impl LeafState {
         self.a0.is_empty()
     }
 
-    /// Advances every leaf by `dt` under air temperatures `t_air`, writing
+    /// Advances every leaf by `dt` under air temperatures `t_air` (°C) and air
+    /// speeds `air_speed` (m s⁻¹, flame blow-off), writing
     /// dM/dt, heat (W) and smoke per leaf into `out`.
-    pub fn step(&mut self, p: &CombustionParams, t_amb: f32, t_air: &[f32], dt: f32, out: &mut SurfaceSources) {
+    pub fn step(
+        &mut self,
+        p: &CombustionParams,
+        t_amb: f32,
+        t_air: &[f32],
+        air_speed: &[f32],
+        dt: f32,
+        out: &mut SurfaceSources,
+    ) {
+        assert!(t_air.len() == self.len() && air_speed.len() == self.len());
         let (dm_out, heat_out, smoke_out) = (&mut out.dm_dt[..], &mut out.heat_w[..], &mut out.smoke[..]);
         (
             (
@@ -68,29 +78,32 @@ impl LeafState {
                 &mut self.k[..],
                 &mut self.flame[..],
             ),
-            (&self.a0[..], &self.m0[..], t_air),
+            (&self.a0[..], &self.m0[..], t_air, air_speed),
             (dm_out, heat_out, smoke_out),
         )
             .into_par_iter()
             .with_min_len(2048)
-            .for_each(|((m, area, t_s, w, k_out, flame), (&a0, &m0, &t_a), (dm_o, heat_o, smoke_o))| {
-                let input = ElementIn {
-                    m: *m,
-                    w: *w,
-                    t_s: *t_s,
-                    exposure: *flame,
-                    t_air: t_a,
-                    a: 0.0,
-                    laplacian: 0.0,
-                    a0,
-                    water_basis: m0,
-                };
-                let ar = *area;
-                let o = element::advance(p, t_amb, dt, input, |k, _| pyrolysis::mass_loss_rate(k, 1.0, ar));
-                (*m, *w, *t_s, *k_out, *dm_o, *flame) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
-                (*heat_o, *smoke_o) = (o.heat_w, o.smoke);
-                *area = a0 * (o.m / m0).clamp(0.0, 1.0);
-            });
+            .for_each(
+                |((m, area, t_s, w, k_out, flame), (&a0, &m0, &t_a, &speed), (dm_o, heat_o, smoke_o))| {
+                    let input = ElementIn {
+                        m: *m,
+                        w: *w,
+                        t_s: *t_s,
+                        exposure: *flame,
+                        t_air: t_a,
+                        air_speed: speed,
+                        a: 0.0,
+                        laplacian: 0.0,
+                        a0,
+                        water_basis: m0,
+                    };
+                    let ar = *area;
+                    let o = element::advance(p, t_amb, dt, input, |k, _| pyrolysis::mass_loss_rate(k, 1.0, ar));
+                    (*m, *w, *t_s, *k_out, *dm_o, *flame) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
+                    (*heat_o, *smoke_o) = (o.heat_w, o.smoke);
+                    *area = a0 * (o.m / m0).clamp(0.0, 1.0);
+                },
+            );
     }
 }
 
@@ -104,7 +117,7 @@ mod tests {
         let p = CombustionParams::default();
         let mut out = SurfaceSources::new(1);
         for _ in 0..100_000 {
-            l.step(&p, 20.0, &[900.0], 0.03, &mut out);
+            l.step(&p, 20.0, &[900.0], &[0.0], 0.03, &mut out);
         }
         assert!(l.m[0] < 0.01 * l.m0[0]);
         assert!((l.area[0] / l.a0[0] - l.m[0] / l.m0[0]).abs() < 1e-6);

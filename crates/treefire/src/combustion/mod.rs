@@ -5,10 +5,12 @@
 //! - [`sources`]: smoke and heat given to the air (Eq. 11, 13);
 //! - [`heat_transfer`]: surface temperature (Eq. 12);
 //! - [`element`]: one element's frame, shared by bark and leaves;
+//! - [`blow_off`]: a fast air stream strips the sub-grid flame off the wood;
 //! - [`flame_contact`]: flame sheets climbing the bark (sub-grid flame spread);
 //! - [`surface`]: the SoA state of a tree's surface elements and the per-frame kernel;
 //! - [`leaves`]: the same for leaves (no char insulation, no diffusion).
 
+pub mod blow_off;
 pub mod element;
 pub mod flame_contact;
 pub mod heat_transfer;

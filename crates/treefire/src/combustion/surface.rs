@@ -89,7 +89,8 @@ impl SurfaceState {
     }
 
     /// Advances every element by `dt` under air temperatures `t_air` (°C, one per
-    /// element) and the surface Laplacian of T_s `laplacian` (°C m⁻², one per
+    /// element), air speeds `air_speed` (m s⁻¹, one per element, for flame
+    /// blow-off, `combustion::blow_off`) and the surface Laplacian of T_s `laplacian` (°C m⁻², one per
     /// element), writing what goes to the air into `out`.
     ///
     /// Per element: b (Eq. 9), ∂T_s/∂t (Eq. 12), dW/dt (Eq. 10), k (Eq. 8),
@@ -101,12 +102,13 @@ impl SurfaceState {
         p: &CombustionParams,
         t_amb: f32,
         t_air: &[f32],
+        air_speed: &[f32],
         laplacian: &[f32],
         dt: f32,
         out: &mut SurfaceSources,
     ) {
         let n = self.len();
-        assert!(t_air.len() == n && laplacian.len() == n && out.dm_dt.len() == n);
+        assert!(t_air.len() == n && air_speed.len() == n && laplacian.len() == n && out.dm_dt.len() == n);
         let rho = p.rho;
         (
             (
@@ -117,7 +119,16 @@ impl SurfaceState {
                 &mut self.h_c[..],
                 &mut self.area[..],
             ),
-            (&mut self.k[..], &mut self.flame[..], &self.exposure[..], &self.a0[..], &self.h0[..], t_air, laplacian),
+            (
+                &mut self.k[..],
+                &mut self.flame[..],
+                &self.exposure[..],
+                &self.a0[..],
+                &self.h0[..],
+                t_air,
+                air_speed,
+                laplacian,
+            ),
             (&mut out.dm_dt[..], &mut out.heat_w[..], &mut out.smoke[..]),
         )
             .into_par_iter()
@@ -125,7 +136,7 @@ impl SurfaceState {
             .for_each(
                 |(
                     (m, t_s, w, h, h_c, area),
-                    (k_out, flame, &exposure, &a0, &h0, &t_a, &lap),
+                    (k_out, flame, &exposure, &a0, &h0, &t_a, &speed, &lap),
                     (dm_out, heat_out, smoke_out),
                 )| {
                     let input = ElementIn {
@@ -134,6 +145,7 @@ impl SurfaceState {
                         t_s: *t_s,
                         exposure: exposure.max(*flame),
                         t_air: t_a,
+                        air_speed: speed,
                         a: p.a,
                         laplacian: lap,
                         a0,
@@ -173,7 +185,7 @@ mod tests {
         let mut out = SurfaceSources::new(1);
         let p = CombustionParams::default();
         for _ in 0..100 {
-            s.step(&p, 20.0, &[20.0], &[0.0], 0.03, &mut out);
+            s.step(&p, 20.0, &[20.0], &[0.0], &[0.0], 0.03, &mut out);
         }
         assert_eq!(s.m[0], s.m0[0]);
         assert_eq!(s.h[0], 0.01);
@@ -189,7 +201,7 @@ mod tests {
         let mut lost = 0.0f64;
         let mut prev_c = 1.0;
         for _ in 0..20_000 {
-            s.step(&p, 20.0, &[900.0], &[0.0], dt, &mut out);
+            s.step(&p, 20.0, &[900.0], &[0.0], &[0.0], dt, &mut out);
             lost -= (out.dm_dt[0] * dt) as f64;
             assert!(out.heat_w[0] >= 0.0 && out.smoke[0] >= 0.0);
             let c = pyrolysis::insulation(p.c_min, p.c_r, s.h_c[0]);
@@ -209,7 +221,7 @@ mod tests {
         let mut out = SurfaceSources::new(1);
         let p = CombustionParams { naive: true, ..Default::default() };
         for _ in 0..1000 {
-            s.step(&p, 20.0, &[900.0], &[0.0], 0.03, &mut out);
+            s.step(&p, 20.0, &[900.0], &[0.0], &[0.0], 0.03, &mut out);
         }
         assert!(s.m[0] < s.m0[0]);
         assert_eq!(s.h_c[0], 0.0);
