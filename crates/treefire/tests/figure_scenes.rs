@@ -165,13 +165,13 @@ fn fig10_fir_lit_at_the_bottom_burns_faster_than_at_the_top() {
 }
 
 #[test]
-#[ignore = "does not reproduce at reduced size: the bush alone does not light the fir, see scenes/README.md"]
+#[ignore = "does not reproduce at reduced size: the bush (4–38 kW) does not light the fir, see scenes/README.md"]
 fn fig11_bush_ignites_the_tree_through_the_air() {
     let over = [
         ("fire.velocity_resolution", "16"),
         ("tree[0].particles", "400"),
         ("tree[1].particles", "400"),
-        ("simulation.duration", "16"),
+        ("simulation.duration", "20"),
     ];
     let s = scene("fig11_bush", &over);
     // No emitter reaches the fir.
