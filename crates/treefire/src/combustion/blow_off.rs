@@ -29,7 +29,7 @@
 /// speed counts as still air.
 #[inline]
 pub fn blow_off_factor(speed: f32, u_blow_off: f32) -> f32 {
-    if !(u_blow_off > 0.0) || !u_blow_off.is_finite() || !speed.is_finite() {
+    if u_blow_off.is_nan() || u_blow_off <= 0.0 || u_blow_off.is_infinite() || !speed.is_finite() {
         return 1.0;
     }
     let onset = 0.5 * u_blow_off;

@@ -97,6 +97,7 @@ impl SurfaceState {
     /// c (Eq. 6), dM/dt (Eq. 7), then forward Euler and H (Eq. 4), H_c (Eq. 5),
     /// A = A0·H/H0, and the sources s_T (Eq. 13), s_S (Eq. 11). An element with
     /// no virgin wood left stops losing mass and emitting.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         p: &CombustionParams,
