@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod bench_fire;
 mod bench_rods;
 mod plot;
+mod render_cmd;
 mod run_cmd;
 mod tree_cmd;
 mod validate_cmd;
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Simulate a scene headless and write metrics.csv, summary.json and scene.toml.
     Run(run_cmd::RunArgs),
+    /// Render a scene headless to PNG frames (and an MP4 when ffmpeg is on the PATH).
+    Render(render_cmd::RenderArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
     Validate(validate_cmd::ValidateArgs),
     /// Inspect, generate and convert tree files.
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => run_cmd::run(&a),
+        Command::Render(a) => render_cmd::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
         Command::Bench(BenchCommand::Fire(a)) => bench_fire::run(&a),
