@@ -80,7 +80,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         if step > 0 {
             world.step(dt);
         }
-        if world.time + 1e-9 < next_t {
+        // Half a step of slack: f32 steps do not add up to the frame times exactly.
+        if world.time + 0.5 * (dt as f64) < next_t {
             continue;
         }
         let t = Instant::now();

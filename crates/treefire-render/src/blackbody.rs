@@ -24,9 +24,9 @@ pub const WHITE_C: f32 = 1400.0;
 /// Exponent compressing the luminance ratio Y(T)/Y(T_white).
 // Departure from Nguyen et al. 2002: the raw blackbody luminance falls by ~10³
 // from 1400 °C to 700 °C, which makes the orange-red outer flame vanish in an
-// 8-bit image; a power of 0.35 keeps the falloff monotone but visible, as the
+// 8-bit image; a power of 0.5 keeps the falloff monotone but visible, as the
 // artist-tuned transfer functions of interactive fire renderers do.
-pub const LUMINANCE_EXPONENT: f32 = 0.35;
+pub const LUMINANCE_EXPONENT: f32 = 0.5;
 
 /// Spectral radiance of a blackbody [Planck's law], W sr⁻¹ m⁻³:
 /// B(λ, T) = 2hc² / λ⁵ / (exp(hc / (λ k T)) − 1), λ in m, T in K.

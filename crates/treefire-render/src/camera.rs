@@ -73,11 +73,15 @@ impl Camera {
             lo = d.origin;
             hi = d.max();
         }
-        let centre = 0.5 * (lo + hi);
-        let radius = (0.5 * (hi - lo).length()).max(0.1);
+        // Frame the trees' height plus 20 % headroom for the flames and smoke above them,
+        // for a landscape viewport (aspect ≈ 1.5); the near side of the trees' box sits at that distance.
         let fov_y = 40f32.to_radians();
-        let distance = radius * 1.15 / (0.5 * fov_y).sin();
-        Camera { target: centre, distance, yaw: 0.5, pitch: 0.12, fov_y }
+        let height = (hi.y - lo.y).max(0.1) * 1.2;
+        let width = (hi.x - lo.x).max(hi.z - lo.z).max(0.1);
+        let t = (0.5 * fov_y).tan();
+        let distance = (0.5 * height / t).max(0.5 * width / (t * 1.5)) * 1.05 + 0.5 * width;
+        let target = Vec3::new(0.5 * (lo.x + hi.x), lo.y + 0.5 * height, 0.5 * (lo.z + hi.z));
+        Camera { target, distance, yaw: 0.5, pitch: 0.12, fov_y }
     }
 
     /// The picking ray through pixel (`px`, `py`) of a `width` × `height`

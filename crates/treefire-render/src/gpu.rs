@@ -104,6 +104,7 @@ pub struct Target {
 }
 
 /// A render pipeline from `module`'s `vs`/`fs` entry points.
+#[allow(clippy::too_many_arguments)]
 pub fn pipeline(
     device: &wgpu::Device,
     label: &str,

@@ -33,10 +33,18 @@ impl Offscreen {
     /// A `width` × `height` headless renderer. Errors with [`RenderError::NoAdapter`] when no GPU
     /// adapter (hardware or software) exists.
     pub fn new(width: u32, height: u32) -> Result<Offscreen, RenderError> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
-        let instance = wgpu::Instance::new(desc.with_env());
-        let adapter = pollster::block_on(request_adapter(&instance)).ok_or(RenderError::NoAdapter)?;
+        // Vulkan first (lavapipe on a machine without a GPU), GL only when Vulkan has no adapter.
+        let mut found = None;
+        for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+            desc.backends = backends;
+            let instance = wgpu::Instance::new(desc.with_env());
+            if let Some(a) = pollster::block_on(request_adapter(&instance)) {
+                found = Some(a);
+                break;
+            }
+        }
+        let adapter = found.ok_or(RenderError::NoAdapter)?;
         let info = adapter.get_info();
         let adapter_name = format!("{} ({:?})", info.name, info.backend);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {

@@ -106,7 +106,7 @@ impl Sparks {
 
     /// Advances the sparks by `dt`: moves them with the air, ages them, spawns new ones.
     pub fn step(&mut self, world: &World, dt: f32) {
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return;
         }
         let p = self.params;

@@ -22,7 +22,7 @@ pub struct ToneSettings {
 
 impl Default for ToneSettings {
     fn default() -> Self {
-        ToneSettings { exposure: 1.0, glow: 0.6 }
+        ToneSettings { exposure: 1.2, glow: 0.6 }
     }
 }
 

@@ -28,14 +28,14 @@ pub struct VolumeSettings {
 
 impl Default for VolumeSettings {
     fn default() -> Self {
-        // Hand-tuned on the default scene (flame cores ~1000–1300 °C, smoke density ~0.1–2).
+        // Hand-tuned on the default scene at 12 s (plume 900–1185 °C, smoke density ≤ 2 in 99 % of cells).
         VolumeSettings {
-            emission_gain: 6.0,
+            emission_gain: 4.0,
             flame_extinction: 2.0,
-            smoke_extinction: 2.5,
+            smoke_extinction: 1.2,
             smoke_albedo: 0.25,
-            flame_low: 300.0,
-            flame_high: 750.0,
+            flame_low: 450.0,
+            flame_high: 900.0,
             step_cells: 1.0,
         }
     }
