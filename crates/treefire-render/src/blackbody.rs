@@ -18,9 +18,12 @@ const KELVIN: f64 = 273.15;
 pub const LUT_SIZE: usize = 256;
 /// Temperature of the last entry, °C (the first is 0 °C).
 pub const LUT_MAX_C: f32 = 2000.0;
-/// Temperature that maps to display white and unit luminance, °C: the hottest
-/// flame cores of the default scenes (Nguyen et al. adapt to the hottest visible fire).
-pub const WHITE_C: f32 = 1400.0;
+/// Temperature that maps to display white and unit luminance, °C.
+// Departure from Nguyen et al. 2002 (who adapt to the hottest visible fire,
+// here ~1200 °C): adapting to 2200 °C keeps 900–1200 °C flames orange to yellow
+// on an sRGB display instead of pale tan; the hottest cores still reach
+// yellow-white through the tonemap's saturation.
+pub const WHITE_C: f32 = 2200.0;
 /// Exponent compressing the luminance ratio Y(T)/Y(T_white).
 // Departure from Nguyen et al. 2002: the raw blackbody luminance falls by ~10³
 // from 1400 °C to 700 °C, which makes the orange-red outer flame vanish in an

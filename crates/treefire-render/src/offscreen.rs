@@ -1,5 +1,5 @@
 //! [`Offscreen`]: the renderer without a window. It makes its own wgpu
-//! instance, adapter (Vulkan or GL, a software adapter such as Mesa's lavapipe
+//! instance, adapter (Vulkan; a software adapter such as Mesa's lavapipe
 //! allowed) and device, renders into a texture and reads the RGBA8 pixels back.
 
 use std::path::Path;
@@ -33,18 +33,12 @@ impl Offscreen {
     /// A `width` × `height` headless renderer. Errors with [`RenderError::NoAdapter`] when no GPU
     /// adapter (hardware or software) exists.
     pub fn new(width: u32, height: u32) -> Result<Offscreen, RenderError> {
-        // Vulkan first (lavapipe on a machine without a GPU), GL only when Vulkan has no adapter.
-        let mut found = None;
-        for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
-            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-            desc.backends = backends;
-            let instance = wgpu::Instance::new(desc.with_env());
-            if let Some(a) = pollster::block_on(request_adapter(&instance)) {
-                found = Some(a);
-                break;
-            }
-        }
-        let adapter = found.ok_or(RenderError::NoAdapter)?;
+        // Vulkan only (lavapipe on a machine without a GPU). Not GL: the volume pass
+        // reads the scene depth with `textureLoad`, which wgpu cannot translate to GLSL.
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc.with_env());
+        let adapter = pollster::block_on(request_adapter(&instance)).ok_or(RenderError::NoAdapter)?;
         let info = adapter.get_info();
         let adapter_name = format!("{} ({:?})", info.name, info.backend);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {

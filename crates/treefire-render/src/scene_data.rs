@@ -151,7 +151,7 @@ impl SceneData {
             let p = s.position;
             self.sparks.push(SparkInstance {
                 position_size: [p.x, p.y, p.z, SPARK_RADIUS * (0.5 + 0.5 * life)],
-                heat: [650.0 + 750.0 * life, 3.0 * life.sqrt(), 0.0, 0.0],
+                heat: [650.0 + 750.0 * life, 40.0 * life.sqrt(), 0.0, 0.0],
             });
         }
     }

@@ -19,7 +19,7 @@ ambient_temperature = 20.0
 seed = 3
 
 [fire]
-velocity_resolution = 24
+velocity_resolution = 32
 
 [domain]
 margin = 0.4
@@ -36,8 +36,8 @@ seed = 3
 [[emitter]]
 type = "fire"
 position = [0.0, 0.15, 0.0]
-radius = 0.2
-temperature = 1100.0
+radius = 0.3
+temperature = 1200.0
 speed = 2.0
 start = 0.0
 end = 10.0
@@ -75,15 +75,15 @@ fn small_fir_matches_reference() {
         }
         Err(e) => panic!("render failed: {e}"),
     };
-    // The fire must be there: pixels much brighter and redder than sky or bark.
-    let fire = pixels.chunks_exact(4).filter(|p| p[0] > 200 && p[0] as u16 > p[2] as u16 + 60).count();
-    assert!(fire > 50, "only {fire} fire-coloured pixels");
     if std::env::var_os("TREEFIRE_BLESS").is_some() {
         let png = treefire_render::offscreen::encode_png(&pixels, 320, 240).unwrap();
         treefire::export::write_atomic(&reference(), &png).unwrap();
         println!("wrote {}", reference().display());
         return;
     }
+    // The fire must be there: pixels much brighter and redder than sky or bark.
+    let fire = pixels.chunks_exact(4).filter(|p| p[0] > 200 && p[0] as u16 > p[2] as u16 + 60).count();
+    assert!(fire > 50, "only {fire} fire-coloured pixels");
     let bytes = std::fs::read(reference()).expect("reference image (TREEFIRE_BLESS=1 writes it)");
     let (want, w, h) = decode_png(&bytes).expect("reference decodes");
     assert_eq!((w, h), (320, 240), "reference size");

@@ -70,6 +70,6 @@ fn fs_leaf(in: LeafOut) -> @location(0) vec4<f32> {
     let sun = globals.sun.w * abs(dot(n, globals.sun.xyz));
     let sky = globals.right.w * 0.8;
     var color = albedo * (sun + sky);
-    color += blackbody(lut, lut_sampler, max(in.state.w, 600.0)) * flame * 2.0;
+    color += blackbody(lut, lut_sampler, max(in.state.w, 600.0)) * flame * 100.0;
     return vec4<f32>(color, 1.0);
 }

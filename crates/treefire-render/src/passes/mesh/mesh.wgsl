@@ -59,6 +59,6 @@ fn fs_mesh(in: VertexOut) -> @location(0) vec4<f32> {
     let t_col = max(t_s, 520.0 + 380.0 * glow);
     let cracks = smoothstep(0.35, 0.75, value_noise(p * 40.0) * 0.7 + value_noise(p * 160.0) * 0.3);
     let ember = blackbody(lut, lut_sampler, t_col) * glow * (0.25 + 0.75 * cracks) * (0.3 + 0.7 * char_amount);
-    color += ember * 3.0;
+    color += ember * 250.0;
     return vec4<f32>(color, 1.0);
 }

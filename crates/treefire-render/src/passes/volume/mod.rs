@@ -30,7 +30,7 @@ impl Default for VolumeSettings {
     fn default() -> Self {
         // Hand-tuned on the default scene at 12 s (plume 900–1185 °C, smoke density ≤ 2 in 99 % of cells).
         VolumeSettings {
-            emission_gain: 4.0,
+            emission_gain: 150.0,
             flame_extinction: 2.0,
             smoke_extinction: 1.2,
             smoke_albedo: 0.25,
