@@ -147,8 +147,8 @@ mod tests {
         for w in l.windows(2).skip(40) {
             assert!(lum(w[1]) >= lum(w[0]), "luminance not monotone: {:?}", w);
         }
-        let i = (WHITE_C / LUT_MAX_C * (LUT_SIZE - 1) as f32).round() as usize;
-        let c = l[i];
+        let white = blackbody_xyz(WHITE_C);
+        let c = blackbody_rgb(WHITE_C, &von_kries(white), white.y);
         assert!((c.x - c.z).abs() < 0.1 * c.x && (c.x - c.y).abs() < 0.1 * c.x, "white point colour {c}");
     }
 
