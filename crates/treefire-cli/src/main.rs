@@ -13,6 +13,7 @@ mod interrupt;
 mod plot;
 mod progress;
 mod run_checkpoint;
+mod render_cmd;
 mod run_cmd;
 mod run_plots;
 mod sweep_cmd;
@@ -36,6 +37,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// The interactive viewer: orbit, ignite, drag, wind, Table 2 sliders, timings.
     View(view::ViewArgs),
+    /// Render a scene headless to PNG frames (and an MP4 when ffmpeg is on the PATH).
+    Render(render_cmd::RenderArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
     Validate(validate_cmd::ValidateArgs),
     /// Inspect, generate and convert tree files.
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Command::Run(a) => run_cmd::run(&a),
         Command::Sweep(a) => sweep_cmd::run(&a),
         Command::View(a) => view::run(&a),
+        Command::Render(a) => render_cmd::run(&a),
         Command::Validate(a) => validate_cmd::run(&a),
         Command::Tree(t) => tree_cmd::run(t),
         Command::Bench(BenchArgs { command: Some(BenchCommand::Fire(a)), .. }) => bench_fire::run(&a),
