@@ -130,10 +130,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     if !args.quiet {
         eprintln!(
-            "done in {:.1} s: ignition {:?} s, flame-out {:?} s, final mass {:.1} %; wrote {}",
+            "done in {:.1} s: ignition {}, flame-out {}, final mass {:.1} %; wrote {}",
             started.elapsed().as_secs_f64(),
-            summary.ignition_time_s,
-            summary.flame_out_time_s,
+            seconds_or_never(summary.ignition_time_s),
+            seconds_or_never(summary.flame_out_time_s),
             summary.final_mass_fraction * 100.0,
             args.out.display()
         );
@@ -148,4 +148,9 @@ fn prepare_out_dir(dir: &Path) -> Result<()> {
     std::fs::write(&probe, b"").with_context(|| format!("{}: output folder is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
+}
+
+/// `3.57 s`, or `never` for an event that did not happen.
+fn seconds_or_never(t: Option<f64>) -> String {
+    t.map_or_else(|| "never".to_string(), |t| format!("{t:.2} s"))
 }
