@@ -53,7 +53,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     // The adapter first: without one, fail before simulating anything.
     let mut off = Offscreen::new(args.width, args.height)?;
-    prepare_out_dir(&args.out)?;
+    crate::run_cmd::prepare_out_dir(&args.out)?;
     let built = World::from_scene(&scene)?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
@@ -136,12 +136,4 @@ fn encode_mp4(dir: &Path, fps: f32, quiet: bool) -> Result<()> {
             Ok(())
         }
     }
-}
-
-fn prepare_out_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create output folder", dir.display()))?;
-    let probe = dir.join(".treefire-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("{}: output folder is not writable", dir.display()))?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
 }

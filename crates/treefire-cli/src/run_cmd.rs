@@ -142,7 +142,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 /// Creates the output folder and checks it is writable before any work.
-fn prepare_out_dir(dir: &Path) -> Result<()> {
+pub(crate) fn prepare_out_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create output folder", dir.display()))?;
     let probe = dir.join(".treefire-write-test");
     std::fs::write(&probe, b"").with_context(|| format!("{}: output folder is not writable", dir.display()))?;
