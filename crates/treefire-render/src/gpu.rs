@@ -197,3 +197,24 @@ fn create(device: &wgpu::Device, label: &str, usage: wgpu::BufferUsages, size: u
     let size = size.div_ceil(wgpu::COPY_BUFFER_ALIGNMENT) * wgpu::COPY_BUFFER_ALIGNMENT;
     device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
 }
+
+/// Draws `count` camera-facing quads (6 vertices each, one instance per quad)
+/// with the globals at group 0 and the colour table at group 1: the leaf and
+/// spark passes.
+pub fn draw_quads(
+    pass: &mut wgpu::RenderPass<'_>,
+    pipeline: &wgpu::RenderPipeline,
+    globals: &wgpu::BindGroup,
+    lut: &wgpu::BindGroup,
+    instances: &wgpu::Buffer,
+    count: u32,
+) {
+    if count == 0 {
+        return;
+    }
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, globals, &[]);
+    pass.set_bind_group(1, lut, &[]);
+    pass.set_vertex_buffer(0, instances.slice(..));
+    pass.draw(0..6, 0..count);
+}

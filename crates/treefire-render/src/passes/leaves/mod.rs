@@ -48,13 +48,6 @@ impl LeafPass {
         instances: &wgpu::Buffer,
         count: u32,
     ) {
-        if count == 0 {
-            return;
-        }
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, globals, &[]);
-        pass.set_bind_group(1, lut, &[]);
-        pass.set_vertex_buffer(0, instances.slice(..));
-        pass.draw(0..6, 0..count);
+        gpu::draw_quads(pass, &self.pipeline, globals, lut, instances, count);
     }
 }
