@@ -18,18 +18,25 @@ const KELVIN: f64 = 273.15;
 pub const LUT_SIZE: usize = 256;
 /// Temperature of the last entry, °C (the first is 0 °C).
 pub const LUT_MAX_C: f32 = 2000.0;
-/// Temperature that maps to display white and unit luminance, °C.
+/// Temperature whose colour maps to display white (the von Kries adaptation), °C.
 // Departure from Nguyen et al. 2002 (who adapt to the hottest visible fire,
 // here ~1200 °C): adapting to 2200 °C keeps 900–1200 °C flames orange to yellow
 // on an sRGB display instead of pale tan; the hottest cores still reach
 // yellow-white through the tonemap's saturation.
 pub const WHITE_C: f32 = 2200.0;
-/// Exponent compressing the luminance ratio Y(T)/Y(T_white).
-// Departure from Nguyen et al. 2002: the raw blackbody luminance falls by ~10³
-// from 1400 °C to 700 °C, which makes the orange-red outer flame vanish in an
-// 8-bit image; a power of 0.5 keeps the falloff monotone but visible, as the
-// artist-tuned transfer functions of interactive fire renderers do.
-pub const LUMINANCE_EXPONENT: f32 = 0.5;
+/// Reference flame temperature, °C: a blackbody at it has [`REFERENCE_RADIANCE`].
+/// Wood-fire soot radiates at roughly 1000–1200 °C.
+pub const REFERENCE_C: f32 = 1150.0;
+/// Luminance of a blackbody at [`REFERENCE_C`] in the renderer's linear scene
+/// units (the sunlit bark is ~0.3). The luminance at any other temperature
+/// follows Planck's law exactly (Nguyen et al. 2002 §5): relative to 1150 °C it
+/// is 0.54 at 1100 °C, 0.027 at 900 °C, 4e-4 at 700 °C and 1e-6 at 500 °C, so
+/// hot gas below ~650 °C is invisible beside the flame, as in a photograph.
+// Exposure choice (not physics): the camera is exposed for the flame, as a
+// photograph of a fire at dusk would be: a thick 1150 °C flame is 8× display
+// white before the tonemap, so its core saturates to yellow-white while
+// 950–1050 °C edges stay orange and 800–900 °C a dim red.
+pub const REFERENCE_RADIANCE: f32 = 8.0;
 
 /// Spectral radiance of a blackbody [Planck's law], W sr⁻¹ m⁻³:
 /// B(λ, T) = 2hc² / λ⁵ / (exp(hc / (λ k T)) − 1), λ in m, T in K.
@@ -95,11 +102,11 @@ pub fn von_kries(white_xyz: Vec3) -> Mat3 {
     m.inverse() * Mat3::from_diagonal(d65 / w) * m
 }
 
-/// Linear sRGB emission colour of a blackbody at `t_celsius`, adapted to
-/// [`WHITE_C`], with luminance (Y/Y_white)^[`LUMINANCE_EXPONENT`] (1 at white).
-pub fn blackbody_rgb(t_celsius: f32, adapt: &Mat3, y_white: f32) -> Vec3 {
+/// Linear sRGB radiance of a blackbody at `t_celsius`: chromaticity adapted to
+/// [`WHITE_C`], luminance Y(T)/`y_ref` (Planck's law, no compression).
+pub fn blackbody_rgb(t_celsius: f32, adapt: &Mat3, y_ref: f32) -> Vec3 {
     let xyz = blackbody_xyz(t_celsius);
-    if xyz.y <= 0.0 || y_white <= 0.0 {
+    if xyz.y <= 0.0 || y_ref <= 0.0 {
         return Vec3::ZERO;
     }
     let rgb = (xyz_to_srgb() * (*adapt * xyz)).max(Vec3::ZERO);
@@ -107,18 +114,18 @@ pub fn blackbody_rgb(t_celsius: f32, adapt: &Mat3, y_white: f32) -> Vec3 {
     if lum <= 0.0 {
         return Vec3::ZERO;
     }
-    let target = (xyz.y / y_white).powf(LUMINANCE_EXPONENT);
-    rgb * (target / lum)
+    rgb * ((xyz.y / y_ref) / lum)
 }
 
-/// The lookup table: [`LUT_SIZE`] linear-sRGB colours from 0 °C to [`LUT_MAX_C`].
+/// The lookup table: [`LUT_SIZE`] linear-sRGB radiances in scene units
+/// ([`REFERENCE_RADIANCE`] at [`REFERENCE_C`]) from 0 °C to [`LUT_MAX_C`].
 pub fn lut() -> Vec<Vec3> {
-    let white = blackbody_xyz(WHITE_C);
-    let adapt = von_kries(white);
+    let adapt = von_kries(blackbody_xyz(WHITE_C));
+    let y_ref = blackbody_xyz(REFERENCE_C).y / REFERENCE_RADIANCE;
     (0..LUT_SIZE)
         .map(|i| {
             let t = LUT_MAX_C * i as f32 / (LUT_SIZE - 1) as f32;
-            let c = blackbody_rgb(t, &adapt, white.y);
+            let c = blackbody_rgb(t, &adapt, y_ref);
             if c.is_finite() {
                 c
             } else {
@@ -159,6 +166,20 @@ mod tests {
         let (c7, c10) = (at(700.0), at(1000.0));
         assert!(c7.x > 3.0 * c7.z && c7.x > c7.y, "700 °C is red-orange: {c7}");
         assert!(c10.y / c10.x > c7.y / c7.x, "hotter is yellower");
-        assert!(at(100.0).length() < 0.02, "100 °C does not glow: {}", at(100.0));
+        assert!(at(100.0).length() < 1e-6, "100 °C does not glow: {}", at(100.0));
+    }
+
+    #[test]
+    fn luminance_follows_planck_not_a_compressed_curve() {
+        let lum = |c: Vec3| c.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+        let adapt = von_kries(blackbody_xyz(WHITE_C));
+        let y_ref = blackbody_xyz(REFERENCE_C).y / REFERENCE_RADIANCE;
+        let at = |t: f32| lum(blackbody_rgb(t, &adapt, y_ref));
+        assert!((at(REFERENCE_C) - REFERENCE_RADIANCE).abs() < 1e-3 * REFERENCE_RADIANCE);
+        // Planck + CIE ȳ: 900 °C is ~2.7 % and 600 °C ~3e-5 of 1150 °C.
+        let r9 = at(900.0) / at(REFERENCE_C);
+        let r6 = at(600.0) / at(REFERENCE_C);
+        assert!((0.02..0.035).contains(&r9), "900 °C / 1150 °C = {r9}");
+        assert!((1e-5..1e-4).contains(&r6), "600 °C / 1150 °C = {r6}");
     }
 }

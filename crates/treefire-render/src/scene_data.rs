@@ -14,9 +14,13 @@ use crate::passes::sparks::SparkInstance;
 use crate::sparks::Sparks;
 
 /// Char thickness that reads as fully black, m.
-// Hand-tuned: [P17] darkens "proportional to the thickness of the char layer"
-// without a scale; 2 mm of char is already opaque black on real wood.
-pub const CHAR_BLACK_THICKNESS: f32 = 2.0e-3;
+// [P17] darkens "proportional to the thickness of the char layer" without a
+// scale. Charcoal absorbs visible light within micrometres, so a pyrolysed
+// surface is black once a few tens of µm have charred. The simulated char layer
+// of the default scene is 2–65 µm at 15 s (it grows slower than real wood's
+// ~0.6–1 mm/min, see docs/architecture.md "Renderer, session 3"), so a 2 mm
+// scale left every burnt branch bark-brown; 30 µm makes it black.
+pub const CHAR_BLACK_THICKNESS: f32 = 30.0e-6;
 /// Spark sprite radius, m.
 const SPARK_RADIUS: f32 = 0.01;
 
@@ -34,7 +38,7 @@ pub struct SceneData {
     pub leaves: Vec<LeafInstance>,
     /// Spark instances.
     pub sparks: Vec<SparkInstance>,
-    /// Glow per vertex, 0…1.
+    /// Ember temperature per vertex, °C ([`crate::glow`]; −∞ until the first fill).
     glow: Vec<f32>,
     /// Browning per leaf, 0…1 (only grows).
     brown: Vec<f32>,
@@ -70,7 +74,7 @@ impl SceneData {
         self.vertices.clear();
         self.vertices.resize(nv, MeshVertex::default());
         self.glow.clear();
-        self.glow.resize(nv, 0.0);
+        self.glow.resize(nv, f32::NEG_INFINITY);
         self.normal_acc.clear();
         self.normal_acc.resize(nv, Vec3::ZERO);
         self.state_acc.clear();
@@ -86,6 +90,7 @@ impl SceneData {
     pub fn fill(&mut self, world: &World, dt: f32, glow: &GlowParams) {
         let mut base = 0usize;
         let mut leaf_base = 0usize;
+        let ambient = world.fluid.ambient();
         for t in &world.trees {
             let nv = t.vertices.len();
             let acc_n = &mut self.normal_acc[base..base + nv];
@@ -112,7 +117,7 @@ impl SceneData {
                 let inv = if w > 0.0 { 1.0 / w } else { 0.0 };
                 let (h_c, t_s, burnt) = (h_c * inv, t_s * inv, burnt * inv);
                 let g = &mut self.glow[base + v];
-                *g = step_glow(*g, t_s, dt, glow);
+                *g = step_glow(*g, t_s, ambient, dt, glow);
                 let n = acc_n[v].normalize_or(t.model.mesh.skin.rest_normal.get(v).copied().unwrap_or(Vec3::Y));
                 let charred = (h_c / CHAR_BLACK_THICKNESS).clamp(0.0, 1.0).max(burnt.clamp(0.0, 1.0));
                 self.vertices[base + v] = MeshVertex {
@@ -151,7 +156,7 @@ impl SceneData {
             let p = s.position;
             self.sparks.push(SparkInstance {
                 position_size: [p.x, p.y, p.z, SPARK_RADIUS * (0.5 + 0.5 * life)],
-                heat: [650.0 + 750.0 * life, 40.0 * life.sqrt(), 0.0, 0.0],
+                heat: [700.0 + 500.0 * life, 1.0, 0.0, 0.0],
             });
         }
     }

@@ -70,6 +70,8 @@ fn fs_leaf(in: LeafOut) -> @location(0) vec4<f32> {
     let sun = globals.sun.w * abs(dot(n, globals.sun.xyz));
     let sky = globals.right.w * 0.8;
     var color = albedo * (sun + sky);
-    color += blackbody(lut, lut_sampler, max(in.state.w, 600.0)) * flame * 100.0;
+    // A flaming leaf is wrapped in its own gas flame (≈1000 °C, hotter than the blade):
+    // it radiates as that flame, weighted by the flaming fraction (Kirchhoff, as the volume).
+    color += blackbody(lut, lut_sampler, max(in.state.w, 1000.0)) * flame;
     return vec4<f32>(color, 1.0);
 }

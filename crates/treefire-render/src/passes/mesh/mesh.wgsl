@@ -1,5 +1,5 @@
 // Branch mesh ([P17] §7.0.3): bark, darkened in proportion to the char layer,
-// and embers glowing by surface temperature with the renderer's glow value.
+// and embers radiating as grey bodies at the surface or ember temperature.
 
 @group(1) @binding(0) var lut: texture_2d<f32>;
 @group(1) @binding(1) var lut_sampler: sampler;
@@ -7,7 +7,8 @@
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    // x: char (0 virgin … 1 fully charred), y: glow (0…1), z: surface temperature (°C), w: burnt fraction.
+    // x: char (0 virgin … 1 fully charred), y: ember temperature (°C, crate::glow), z: surface temperature (°C),
+    // w: burnt fraction.
     @location(2) state: vec4<f32>,
 };
 
@@ -36,7 +37,7 @@ fn fs_mesh(in: VertexOut) -> @location(0) vec4<f32> {
         n = -n;
     }
     let char_amount = clamp(in.state.x, 0.0, 1.0);
-    let glow = clamp(in.state.y, 0.0, 1.0);
+    let t_glow = in.state.y;
     let t_s = in.state.z;
     let burnt = clamp(in.state.w, 0.0, 1.0);
 
@@ -54,11 +55,12 @@ fn fs_mesh(in: VertexOut) -> @location(0) vec4<f32> {
     let sky = globals.right.w * (0.6 + 0.4 * n.y);
     var color = albedo * (sun + sky);
 
-    // Embers: blackbody colour of the surface (at least a dull red while the glow lasts),
-    // broken up into the cracks of the char layer.
-    let t_col = max(t_s, 520.0 + 380.0 * glow);
+    // Embers ([P17] §7.0.3): the surface radiates as a grey body (emissivity 0.9) at the
+    // hotter of its temperature and the renderer's ember temperature (which outlasts
+    // the flame, crate::glow). The cracks of the char layer are hotter than the
+    // ash-covered plates between them (up to 120 °C cooler).
     let cracks = smoothstep(0.35, 0.75, value_noise(p * 40.0) * 0.7 + value_noise(p * 160.0) * 0.3);
-    let ember = blackbody(lut, lut_sampler, t_col) * glow * (0.25 + 0.75 * cracks) * (0.3 + 0.7 * char_amount);
-    color += ember * 250.0;
+    let t_ember = max(t_s, t_glow) - 120.0 * (1.0 - cracks) * char_amount;
+    color += 0.9 * blackbody(lut, lut_sampler, t_ember);
     return vec4<f32>(color, 1.0);
 }

@@ -1,5 +1,5 @@
 //! Branch mesh pass ([P17] §7.0.3): indexed triangles of every tree with a
-//! per-vertex state (char, glow, surface temperature, burnt fraction).
+//! per-vertex state (char, ember temperature, surface temperature, burnt fraction).
 
 use crate::gpu;
 
@@ -11,7 +11,7 @@ pub struct MeshVertex {
     pub position: [f32; 3],
     /// Unit normal of the current surface.
     pub normal: [f32; 3],
-    /// Char (0…1), glow (0…1), surface temperature (°C), burnt fraction 1 − M/M0.
+    /// Char (0…1), ember temperature (°C, [`crate::glow`]), surface temperature (°C), burnt fraction 1 − M/M0.
     pub state: [f32; 4],
 }
 

@@ -7,20 +7,20 @@ use treefire::fluid::FluidSolver;
 
 use crate::gpu;
 
-/// Volume settings (see `volume.wgsl`).
+/// Volume settings (see `volume.wgsl` and docs/architecture.md "Renderer").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VolumeSettings {
-    /// Emission gain of the blackbody colour, per m.
+    /// Multiplier on the Kirchhoff emission σ_a·B(T) (1 = physical; the exposure is in the LUT).
     pub emission_gain: f32,
-    /// Extinction of fully flaming air, m⁻¹ (soot of the flame).
+    /// Soot absorption coefficient of fully flaming air, m⁻¹.
     pub flame_extinction: f32,
     /// Smoke extinction per unit smoke density, m⁻¹.
     pub smoke_extinction: f32,
     /// Single-scattering albedo of smoke (dark soot: low).
     pub smoke_albedo: f32,
-    /// Temperature where air starts to read as flame, °C.
+    /// Temperature where air starts to carry flame soot, °C.
     pub flame_low: f32,
-    /// Temperature where air is fully flame, °C.
+    /// Temperature where air carries the full flame soot, °C.
     pub flame_high: f32,
     /// March step in scalar cells.
     pub step_cells: f32,
@@ -28,13 +28,16 @@ pub struct VolumeSettings {
 
 impl Default for VolumeSettings {
     fn default() -> Self {
-        // Hand-tuned on the default scene at 12 s (plume 900–1185 °C, smoke density ≤ 2 in 99 % of cells).
+        // Soot absorption of luminous wood/hydrocarbon flames is of order 1 m⁻¹ (0.1–10 m⁻¹
+        // by soot loading), so a 0.5 m flame is semi-transparent (τ ≈ 0.5–1). Soot forms in
+        // the burning gas above ~500 °C. Smoke: 1.2 m⁻¹ per unit density with albedo 0.25
+        // (black soot smoke, mostly absorbing) makes S ≈ 1–2 over ~0.5 m a dark plume.
         VolumeSettings {
-            emission_gain: 150.0,
-            flame_extinction: 2.0,
+            emission_gain: 1.0,
+            flame_extinction: 1.5,
             smoke_extinction: 1.2,
             smoke_albedo: 0.25,
-            flame_low: 450.0,
+            flame_low: 500.0,
             flame_high: 900.0,
             step_cells: 1.0,
         }

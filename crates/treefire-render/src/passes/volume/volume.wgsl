@@ -1,14 +1,18 @@
 // Volumetric fire and smoke ([P17] §7.0.1): ray marching the temperature and
-// smoke grids. Emission through the blackbody transfer function (Nguyen et al.
-// 2002), absorption by soot, single scattering of the ambient light by smoke.
-// Output: (radiance, transmittance), blended as dst = src.rgb + dst · src.a.
+// smoke grids. Absorption by soot: the flame's own soot (air between
+// misc.y and misc.z °C becomes soot-laden flame gas) and the smoke S. Emission
+// by Kirchhoff's law, j = σ_a · B(T), with B the blackbody radiance of the LUT
+// (Planck's law, Nguyen et al. 2002): hot soot glows, cool smoke only absorbs
+// and scatters the sky light. Output: (radiance, transmittance), blended as
+// dst = src.rgb + dst · src.a.
 
 struct VolumeParams {
     // xyz: grid origin (m); w: ambient temperature (°C).
     origin: vec4<f32>,
     // xyz: grid size (m); w: march step (m).
     size: vec4<f32>,
-    // x: emission gain; y: flame extinction (m⁻¹); z: smoke extinction per unit density (m⁻¹); w: smoke albedo.
+    // x: emission gain (1 = Kirchhoff); y: flame soot absorption (m⁻¹); z: smoke extinction per unit density (m⁻¹);
+    // w: smoke single-scattering albedo.
     fire: vec4<f32>,
     // x: most steps; y, z: temperature band (°C) over which air becomes flame; w: 1 when a grid is uploaded.
     misc: vec4<f32>,
@@ -63,12 +67,13 @@ fn fs_volume(in: FullscreenOut) -> @location(0) vec4<f32> {
         let temp = vol.origin.w + s.x;
         let smoke = max(s.y, 0.0);
         let flame = smoothstep(vol.misc.y, vol.misc.z, temp);
-        let sigma_f = vol.fire.y * flame;
-        let sigma_s = vol.fire.z * smoke;
-        let sigma_t = sigma_f + sigma_s + 1e-6;
-        let emit = blackbody(lut, grid_sampler, temp) * vol.fire.x * flame;
-        // Smoke scatters the sky light and, faintly, the light of the flames it carries.
-        let scatter = sigma_s * vol.fire.w * (ambient + 0.15 * emit);
+        let sigma_ext_s = vol.fire.z * smoke;
+        // Absorption: flame soot plus the absorbing part of the smoke; scattering: the rest of the smoke.
+        let sigma_a = vol.fire.y * flame + sigma_ext_s * (1.0 - vol.fire.w);
+        let sigma_sc = sigma_ext_s * vol.fire.w;
+        let sigma_t = sigma_a + sigma_sc + 1e-6;
+        let emit = sigma_a * blackbody(lut, grid_sampler, temp) * vol.fire.x;
+        let scatter = sigma_sc * ambient;
         let a = exp(-sigma_t * ds);
         // Exact integral over the step of a constant source: (1 − e^{−σΔs}) / σ.
         radiance += trans * (emit + scatter) * ((1.0 - a) / sigma_t);
