@@ -33,10 +33,12 @@ pub const REFERENCE_C: f32 = 1150.0;
 /// is 0.54 at 1100 °C, 0.027 at 900 °C, 4e-4 at 700 °C and 1e-6 at 500 °C, so
 /// hot gas below ~650 °C is invisible beside the flame, as in a photograph.
 // Exposure choice (not physics): the camera is exposed for the flame, as a
-// photograph of a fire at dusk would be: a thick 1150 °C flame is 8× display
-// white before the tonemap, so its core saturates to yellow-white while
-// 950–1050 °C edges stay orange and 800–900 °C a dim red.
-pub const REFERENCE_RADIANCE: f32 = 8.0;
+// photograph of a fire at dusk would be, for the flame's orange tongues rather
+// than its core: a thick 1150 °C flame is 16× display white before the
+// tonemap, so its core saturates to yellow-white, 950–1050 °C stays orange
+// (0.8–2.2), 850–900 °C a dim red-orange (0.15–0.4) and char at 800 °C a dull
+// red glow (0.07); below ~700 °C nothing shows (< 0.007).
+pub const REFERENCE_RADIANCE: f32 = 16.0;
 
 /// Spectral radiance of a blackbody [Planck's law], W sr⁻¹ m⁻³:
 /// B(λ, T) = 2hc² / λ⁵ / (exp(hc / (λ k T)) − 1), λ in m, T in K.

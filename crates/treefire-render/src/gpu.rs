@@ -45,13 +45,16 @@ pub fn texture_entry(binding: u32, dim: wgpu::TextureViewDimension) -> wgpu::Bin
     }
 }
 
-/// A depth texture binding (read with `textureLoad`).
+/// A depth texture binding, read in WGSL as `texture_2d<f32>` with `textureLoad(..).r`.
+/// Bound as unfilterable float (WebGPU allows it for depth formats) rather than as
+/// `texture_depth_2d`, because wgpu's GL backend cannot translate `textureLoad` from
+/// depth textures to GLSL, while `texelFetch` on a plain `sampler2D` works everywhere.
 pub fn depth_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::FRAGMENT,
         ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Depth,
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
             view_dimension: wgpu::TextureViewDimension::D2,
             multisampled: false,
         },

@@ -33,8 +33,8 @@ impl Offscreen {
     /// A `width` × `height` headless renderer. Errors with [`RenderError::NoAdapter`] when no GPU
     /// adapter (hardware or software) exists.
     pub fn new(width: u32, height: u32) -> Result<Offscreen, RenderError> {
-        // Vulkan only (lavapipe on a machine without a GPU). Not GL: the volume pass
-        // reads the scene depth with `textureLoad`, which wgpu cannot translate to GLSL.
+        // Vulkan (lavapipe on a machine without a GPU) unless WGPU_BACKEND says otherwise:
+        // `WGPU_BACKEND=gl` renders through GL (e.g. Mesa llvmpipe over EGL).
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = wgpu::Backends::VULKAN;
         let instance = wgpu::Instance::new(desc.with_env());

@@ -22,7 +22,8 @@ struct VolumeParams {
 @group(1) @binding(1) var grid: texture_3d<f32>;
 @group(1) @binding(2) var grid_sampler: sampler;
 @group(1) @binding(3) var lut: texture_2d<f32>;
-@group(1) @binding(4) var depth: texture_depth_2d;
+// The scene depth buffer (Depth32Float bound as unfilterable float: see gpu::depth_entry).
+@group(1) @binding(4) var depth: texture_2d<f32>;
 
 @fragment
 fn fs_volume(in: FullscreenOut) -> @location(0) vec4<f32> {
@@ -32,7 +33,7 @@ fn fs_volume(in: FullscreenOut) -> @location(0) vec4<f32> {
     let eye = globals.eye.xyz;
     let d = view_ray(in.clip.xy);
     // Distance to the opaque scene behind this pixel.
-    let z = textureLoad(depth, vec2<i32>(in.clip.xy), 0);
+    let z = textureLoad(depth, vec2<i32>(in.clip.xy), 0).r;
     var t_scene = 1e9;
     if (z < 1.0) {
         let ndc = vec2<f32>(in.clip.x * globals.viewport.z * 2.0 - 1.0, 1.0 - in.clip.y * globals.viewport.w * 2.0);
