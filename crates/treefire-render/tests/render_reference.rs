@@ -1,5 +1,5 @@
-//! Render test: a small generated fir, lit at its base and burnt for a fixed
-//! number of frames (deterministic simulation, seeded sparks), rendered
+//! Render test: a small generated fir, lit at its base (with the radiative
+//! cooling of scenes/readme_frame.toml) and burnt for a fixed number of frames (deterministic simulation, seeded sparks), rendered
 //! offscreen at 320×240 and compared with `tests/reference/small_fir_burning.png`
 //! by the mean absolute difference per channel. Without a GPU adapter it prints
 //! "skipped: no GPU adapter" and passes. `TREEFIRE_BLESS=1` rewrites the reference.
@@ -20,6 +20,9 @@ seed = 3
 
 [fire]
 velocity_resolution = 32
+# As scenes/readme_frame.toml: with the default γ = 0.008 s⁻¹ the plume stays at
+# ~1100 °C to the top of the domain and draws as a uniform column.
+gamma = 3.0
 
 [domain]
 margin = 0.4
