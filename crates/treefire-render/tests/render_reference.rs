@@ -1,7 +1,8 @@
 //! Render test: a small generated fir, lit at its base (with the radiative
-//! cooling of scenes/readme_frame.toml) and burnt for a fixed number of frames (deterministic simulation, seeded sparks), rendered
-//! offscreen at 320×240 and compared with `tests/reference/small_fir_burning.png`
-//! by the mean absolute difference per channel. Without a GPU adapter it prints
+//! cooling of scenes/readme_frame.toml) and burnt for a fixed number of frames
+//! (deterministic simulation, seeded sparks), rendered offscreen at 320×240
+//! and compared with `tests/reference/small_fir_burning.png` by the mean
+//! absolute difference per channel. Without a GPU adapter it prints
 //! "skipped: no GPU adapter" and passes. `TREEFIRE_BLESS=1` rewrites the reference.
 
 use std::path::{Path, PathBuf};
