@@ -2,6 +2,7 @@
 //! (DESIGN.md conventions). Used by the renderer and by the viewer for picking.
 
 use glam::{Mat4, Vec3, Vec4};
+use treefire::interact::Ray;
 use treefire::world::World;
 
 /// An orbit camera looking at `target` from `distance` metres away.
@@ -27,6 +28,12 @@ impl Default for Camera {
 
 /// Largest |pitch| kept, radians (just short of straight up or down, where the view basis degenerates).
 const MAX_PITCH: f32 = 1.55;
+
+/// Orbit speed, radians per pixel of mouse drag.
+const ORBIT_RAD_PER_PX: f32 = 0.008;
+
+/// Zoom rate per point of wheel scroll (e^0.002 per point: ≈ 10 % per 50-point notch).
+const ZOOM_PER_POINT: f32 = 0.002;
 
 impl Camera {
     /// Eye position, m.
@@ -99,6 +106,52 @@ impl Camera {
         let dir = (far - near).normalize_or(-Vec3::Z);
         (self.eye(), dir)
     }
+
+    /// [`Camera::ray`] as a [`treefire::interact::Ray`] for picking (`None` if degenerate).
+    pub fn pick_ray(&self, px: f32, py: f32, width: f32, height: f32) -> Option<Ray> {
+        let (origin, dir) = self.ray(px, py, width, height);
+        Ray::new(origin, dir)
+    }
+
+    /// Pixel position (origin top left, y down) and clip w (depth in front of the eye, m) of `p` in a
+    /// `width` × `height` viewport; `None` behind the eye.
+    pub fn project(&self, p: Vec3, width: f32, height: f32) -> Option<(f32, f32, f32)> {
+        let (w, h) = (width.max(1.0), height.max(1.0));
+        let c = self.view_proj(w / h) * p.extend(1.0);
+        if c.w <= 1e-6 {
+            return None;
+        }
+        let n = c.truncate() / c.w;
+        Some(((n.x + 1.0) * 0.5 * w, (1.0 - n.y) * 0.5 * h, c.w))
+    }
+
+    /// Unit view direction (eye → target).
+    pub fn forward(&self) -> Vec3 {
+        (self.target - self.eye()).normalize_or(Vec3::NEG_Z)
+    }
+
+    /// Orbits by a mouse drag of (`dx`, `dy`) pixels (right: the eye moves left around the target; down: up).
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.yaw -= dx * ORBIT_RAD_PER_PX;
+        self.pitch = (self.pitch + dy * ORBIT_RAD_PER_PX).clamp(-MAX_PITCH, MAX_PITCH);
+    }
+
+    /// Pans the target by a drag of (`dx`, `dy`) pixels in a viewport `height` pixels high, so that the
+    /// point under the mouse at the target's depth follows it.
+    pub fn pan(&mut self, dx: f32, dy: f32, height: f32) {
+        let f = self.forward();
+        let right = f.cross(Vec3::Y).normalize_or(Vec3::X);
+        let up = right.cross(f);
+        let metres_per_px = 2.0 * self.distance.max(1e-3) * (0.5 * self.fov_y).tan() / height.max(1.0);
+        self.target += (-dx * right + dy * up) * metres_per_px;
+    }
+
+    /// Zooms by a wheel delta in points (positive: closer), exponentially so each notch is the same ratio.
+    pub fn zoom(&mut self, wheel: f32) {
+        if wheel.is_finite() {
+            self.distance = (self.distance * (-wheel * ZOOM_PER_POINT).exp()).clamp(0.05, 1e4);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -125,6 +178,34 @@ mod tests {
         let along = (p - o).dot(d);
         let miss = (o + d * along - p).length();
         assert!(miss < 1e-4, "ray misses by {miss} m");
+    }
+
+    #[test]
+    fn project_inverts_the_picking_ray() {
+        let c = Camera { target: Vec3::new(0.3, 1.0, -0.2), distance: 3.0, yaw: 0.7, pitch: 0.3, fov_y: 0.8 };
+        let r = c.pick_ray(100.0, 50.0, 800.0, 600.0).unwrap();
+        let (x, y, depth) = c.project(r.at(2.0), 800.0, 600.0).unwrap();
+        assert!((x - 100.0).abs() < 0.05 && (y - 50.0).abs() < 0.05, "{x} {y}");
+        assert!(depth > 0.0);
+        assert!(c.project(c.eye() - c.forward(), 800.0, 600.0).is_none(), "a point behind the eye projects");
+    }
+
+    #[test]
+    fn orbit_pan_and_zoom_move_the_camera_as_the_mouse_says() {
+        let mut c = Camera::default();
+        let before = c;
+        c.orbit(0.0, 1e6);
+        assert!(c.pitch <= MAX_PITCH && c.view_proj(1.5).is_finite(), "pitch {} not clamped", c.pitch);
+        let mut c = before;
+        c.zoom(100.0);
+        assert!(c.distance < before.distance);
+        c.zoom(f32::NAN);
+        assert!(c.distance.is_finite());
+        // A pan by a drag to the right moves the target to the left: the scene follows the mouse.
+        let mut c = before;
+        c.pan(50.0, 0.0, 600.0);
+        let (x, _, _) = c.project(before.target, 800.0, 600.0).unwrap();
+        assert!((x - 450.0).abs() < 0.5, "the old target is at x = {x}, not 50 px right of centre");
     }
 
     #[test]

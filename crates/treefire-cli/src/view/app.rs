@@ -5,7 +5,9 @@
 //!    `table2`);
 //! 3. the mouse over the view moves the camera or runs a tool (`tools` →
 //!    `treefire::interact`);
-//! 4. the view is drawn (`sketch`), then egui draws the panels over wgpu.
+//! 4. the view is drawn by `treefire_render::Renderer` on eframe's wgpu
+//!    device into a texture (`view3d`), which egui shows as an image under
+//!    the HUD; then egui draws its frame.
 //!
 //! UI actions reach the `World` only between steps, through the same
 //! library calls the tests make.
@@ -16,15 +18,16 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use eframe::egui::{self, Color32, ColorImage, Sense};
+use eframe::egui_wgpu::RenderState;
 use treefire::params::CombustionParams;
 use treefire::scene::{Scene, TreeSpec};
 use treefire::world::World;
+use treefire_render::Camera;
 
-use super::camera::Camera;
 use super::clock::SimClock;
 use super::panels::{self, Action};
-use super::sketch::{self, SketchScratch};
-use super::tools::{self, Tool, Tools};
+use super::tools::{self, Tool, Tools, ViewRect};
+use super::view3d::{self, View3d};
 use super::{screenshot, table2};
 
 /// Most simulation steps per drawn frame.
@@ -37,6 +40,8 @@ pub struct Script {
     pub frames: Option<u64>,
     /// Where to save the window after those frames.
     pub screenshot: Option<PathBuf>,
+    /// Render scale of the 3D view at start (`--render-scale`).
+    pub render_scale: f32,
 }
 
 /// How a scripted run ended (read by `view::run` after the window closed).
@@ -88,7 +93,11 @@ pub struct ViewerApp {
     fps: Fps,
     last: Option<Instant>,
     steps_avg: f32,
-    sketch: SketchScratch,
+    view: Option<View3d>,
+    view_error: Option<String>,
+    render_scale: f32,
+    /// Simulated time since the view last drew, s (the renderer's glow and sparks advance by it).
+    undrawn: f32,
     script: Script,
     drawn: u64,
     first_frame: Option<Instant>,
@@ -100,8 +109,7 @@ pub struct ViewerApp {
 impl ViewerApp {
     /// A viewer of `world`, built from `scene` (named `label`).
     pub fn new(scene: Scene, label: String, world: World, script: Script, outcome: Arc<Mutex<Outcome>>) -> Self {
-        let mut camera = Camera::default();
-        camera.fit(&world);
+        let camera = Camera::fit(&world);
         ViewerApp {
             params: scene.combustion.clone(),
             clock: SimClock::new(scene.simulation.dt, MAX_STEPS_PER_FRAME),
@@ -118,7 +126,10 @@ impl ViewerApp {
             fps: Fps { since: Instant::now(), count: 0, value: 0.0 },
             last: None,
             steps_avg: 0.0,
-            sketch: SketchScratch::default(),
+            view: None,
+            view_error: None,
+            render_scale: script.render_scale.clamp(*view3d::SCALE_RANGE.start(), *view3d::SCALE_RANGE.end()),
+            undrawn: 0.0,
             script,
             drawn: 0,
             first_frame: None,
@@ -136,6 +147,7 @@ impl ViewerApp {
                 table2::apply(&mut self.world, &self.params);
                 self.tools = Tools::default();
                 self.clock = SimClock::new(self.scene.simulation.dt, MAX_STEPS_PER_FRAME);
+                self.forget_view_state();
                 self.status = format!("{}: reset", self.label);
                 self.error = None;
             }
@@ -152,7 +164,8 @@ impl ViewerApp {
                 self.world = world;
                 self.tools = Tools::default();
                 self.clock = SimClock::new(self.scene.simulation.dt, MAX_STEPS_PER_FRAME);
-                self.camera.fit(&self.world);
+                self.forget_view_state();
+                self.camera = Camera::fit(&self.world);
                 self.label = path.to_string();
                 self.status = format!("loaded {path}: {} tree(s){}", self.world.trees.len(), warn_note(&warnings));
                 self.error = None;
@@ -161,12 +174,39 @@ impl ViewerApp {
         }
     }
 
+    /// After a reset or a load: the renderer's glow, browning and sparks belong to the old world.
+    fn forget_view_state(&mut self) {
+        if let Some(v) = &mut self.view {
+            v.reset();
+        }
+        self.undrawn = 0.0;
+    }
+
     fn step_simulation(&mut self, n: u32) {
         let dt = self.scene.simulation.dt;
         for _ in 0..n {
             self.world.step(dt);
         }
         self.steps += n as u64;
+        self.undrawn += n as f32 * dt;
+    }
+
+    /// Draws the world into the view's texture (making or resizing it to `size` first);
+    /// `None` (and the reason in `view_error`) when the renderer cannot draw.
+    fn draw_view(&mut self, rs: &RenderState, size: (u32, u32)) -> Option<&View3d> {
+        let ready = match &mut self.view {
+            Some(v) => v.resize(rs, size),
+            None => View3d::new(rs, size).map(|v| self.view = Some(v)),
+        };
+        if let Err(e) = ready {
+            self.view_error = Some(format!("the 3D view cannot be drawn: {e}"));
+            return None;
+        }
+        self.view_error = None;
+        let view = self.view.as_mut()?;
+        view.draw(rs, &self.world, &self.camera, self.undrawn);
+        self.undrawn = 0.0;
+        Some(view)
     }
 
     /// `--frames` / `--screenshot`: after N frames, capture, save, close.
@@ -237,7 +277,7 @@ fn load_scene(path: &Path, current: &Scene) -> anyhow::Result<(Scene, World, Vec
 }
 
 impl eframe::App for ViewerApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let now = Instant::now();
         let real_dt = self.last.map_or(0.0, |t| (now - t).as_secs_f32());
@@ -248,6 +288,7 @@ impl eframe::App for ViewerApp {
         self.steps_avg = 0.9 * self.steps_avg + 0.1 * n as f32;
 
         let mut action = Action::None;
+        let image = self.view.as_ref().map_or((0, 0), |v| v.size());
         egui::Panel::right("controls").resizable(false).exact_size(320.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 action = panels::controls(
@@ -258,6 +299,8 @@ impl eframe::App for ViewerApp {
                     &self.status,
                     self.error.as_deref(),
                 );
+                ui.separator();
+                panels::view_settings(ui, &mut self.render_scale, image);
                 ui.separator();
                 if panels::parameters(ui, &mut self.params) {
                     table2::apply(&mut self.world, &self.params);
@@ -279,20 +322,49 @@ impl eframe::App for ViewerApp {
 
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
-            sketch::draw(&ui.painter_at(rect), rect, &self.camera, &self.world, &mut self.sketch);
+            let painter = ui.painter_at(rect);
+            // The image goes under the HUD and the tools' marks, but is drawn after the tools have moved the
+            // camera, so that this frame shows this frame's camera.
+            let image_slot = painter.add(egui::Shape::Noop);
+            let size = view3d::image_size(rect, ctx.pixels_per_point(), self.render_scale);
             let hud =
                 format!("{}   t = {:.2} s   {}", self.label, self.world.time, if self.playing { "" } else { "paused" });
-            ui.painter().text(
+            painter.text(
                 rect.min + egui::vec2(8.0, 8.0),
                 egui::Align2::LEFT_TOP,
                 hud,
                 egui::FontId::monospace(13.0),
                 Color32::WHITE,
             );
+            let view = ViewRect { rect, image: size };
             if let Some(msg) =
-                tools::handle(ui, &response, rect, &mut self.camera, self.tool, &mut self.tools, &mut self.world)
+                tools::handle(ui, &response, view, &mut self.camera, self.tool, &mut self.tools, &mut self.world)
             {
                 self.status = msg;
+            }
+            let drawn = match frame.wgpu_render_state() {
+                Some(rs) => self.draw_view(rs, size).map(|v| v.texture_id()),
+                None => {
+                    self.view_error = Some("the 3D view needs eframe's wgpu renderer".into());
+                    None
+                }
+            };
+            match drawn {
+                Some(id) => {
+                    let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+                    painter.set(image_slot, egui::Shape::image(id, rect, uv, Color32::WHITE));
+                }
+                None => {
+                    let msg = self.view_error.as_deref().unwrap_or("the 3D view is not drawn");
+                    painter.set(image_slot, egui::Shape::rect_filled(rect, 0.0, Color32::from_gray(20)));
+                    painter.text(
+                        rect.center(),
+                        egui::Align2::CENTER_CENTER,
+                        msg,
+                        egui::FontId::proportional(16.0),
+                        Color32::from_rgb(255, 110, 90),
+                    );
+                }
             }
         });
 

@@ -5,20 +5,20 @@
 //!
 //! - `app`: the application and its frame loop;
 //! - `clock`: fixed simulation steps decoupled from drawing;
-//! - `camera`: orbit camera, rays for picking;
-//! - `tools`: mouse → camera and `treefire::interact`;
+//! - `tools`: mouse → `treefire_render::Camera` (orbit, pan, zoom, picking
+//!   rays) and `treefire::interact`;
 //! - `panels`, `table2`: the side panel and its sliders;
-//! - `sketch`: the view drawn with egui's painter;
+//! - `view3d`: the 3D view drawn by `treefire_render::Renderer` on eframe's
+//!   wgpu device into a texture egui shows;
 //! - `screenshot`: PNG of the window.
 
 mod app;
-mod camera;
 mod clock;
 mod panels;
 mod screenshot;
-mod sketch;
 mod table2;
 mod tools;
+mod view3d;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -52,7 +52,14 @@ pub struct ViewArgs {
     /// Window height, logical pixels.
     #[arg(long, default_value_t = 800)]
     pub height: u32,
+    /// Fraction (0.1–1) of the 3D view's pixels the renderer draws, stretched over the view; also a slider
+    /// in the panel. Below 1 on a software adapter, where the volume ray march costs per pixel.
+    #[arg(long, default_value_t = DEFAULT_RENDER_SCALE)]
+    pub render_scale: f32,
 }
+
+/// Default `--render-scale`.
+const DEFAULT_RENDER_SCALE: f32 = 0.5;
 
 pub fn run(args: &ViewArgs) -> Result<()> {
     let (scene, label) = match &args.scene {
@@ -68,8 +75,14 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             "cannot open a window: neither DISPLAY nor WAYLAND_DISPLAY is set (headless? try xvfb-run treefire view …)"
         );
     }
-    let script =
-        Script { frames: args.frames.or(args.screenshot.as_ref().map(|_| 60)), screenshot: args.screenshot.clone() };
+    if !(args.render_scale.is_finite() && view3d::SCALE_RANGE.contains(&args.render_scale)) {
+        bail!("--render-scale {}: must be between 0.1 and 1", args.render_scale);
+    }
+    let script = Script {
+        frames: args.frames.or(args.screenshot.as_ref().map(|_| 60)),
+        screenshot: args.screenshot.clone(),
+        render_scale: args.render_scale,
+    };
     let scripted = script.frames.is_some();
     let outcome = Arc::new(Mutex::new(Outcome::default()));
     let mut options = eframe::NativeOptions {
@@ -81,6 +94,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     // Draw as fast as the machine can (the fps the timing panel reports), not at the display rate.
     options.wgpu_options.surface.present_mode = eframe::wgpu::PresentMode::AutoNoVsync;
+    vulkan_device(&mut options.wgpu_options.wgpu_setup);
     let world = built.world;
     let out = outcome.clone();
     let result = eframe::run_native(
@@ -117,4 +131,18 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// eframe's device as the renderer needs it: Vulkan only (a software adapter such as Mesa's lavapipe
+/// allowed), as `treefire_render::Offscreen` (its volume pass reads the scene depth with `textureLoad`,
+/// which wgpu cannot translate to GL), with the adapter's own limits rather than the portable defaults.
+fn vulkan_device(setup: &mut eframe::egui_wgpu::WgpuSetup) {
+    if let eframe::egui_wgpu::WgpuSetup::CreateNew(new) = setup {
+        new.instance_descriptor.backends = eframe::wgpu::Backends::VULKAN;
+        new.device_descriptor = Arc::new(|adapter| eframe::wgpu::DeviceDescriptor {
+            label: Some("treefire view"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        });
+    }
 }

@@ -8,6 +8,7 @@ use treefire::world::World;
 
 use super::table2::TABLE2;
 use super::tools::Tool;
+use super::view3d;
 
 /// What a control asked for.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,6 +72,16 @@ pub fn controls(
     }
     ui.label(RichText::new(status).small());
     action
+}
+
+/// The 3D view's render scale: the fraction of the view's pixels the renderer draws (egui stretches the
+/// image over the view). Lower is faster on a software adapter, whose volume ray march costs per pixel.
+pub fn view_settings(ui: &mut egui::Ui, render_scale: &mut f32, image: (u32, u32)) {
+    ui.horizontal(|ui| {
+        ui.label("Render scale").on_hover_text("fraction of the view's pixels drawn by the renderer");
+        ui.add(egui::Slider::new(render_scale, view3d::SCALE_RANGE).fixed_decimals(2));
+    });
+    ui.label(RichText::new(format!("3D view drawn at {} × {} px", image.0, image.1)).small());
 }
 
 /// The nine Table 2 sliders; true when one changed.

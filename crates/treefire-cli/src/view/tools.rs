@@ -2,6 +2,10 @@
 //! orbit tool or the right button always, pan with the middle button or
 //! shift + left, zoom with the wheel) and the ignite / drag / wind tools,
 //! which call `treefire::interact` exactly as the tests do.
+//!
+//! Picking rays come from the camera the view is drawn with, through the
+//! pixel of the drawn image under the mouse (`view3d::to_image`), so a tool
+//! hits what is on the screen at any render scale.
 
 use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Response, Stroke};
 use treefire::glam::Vec3;
@@ -9,7 +13,9 @@ use treefire::interact::wind::drag_on_ground;
 use treefire::interact::{ignite, pick, Drag, Ray, UserWind, DRAG_STIFFNESS, IGNITE_SECONDS};
 use treefire::world::World;
 
-use super::camera::Camera;
+use treefire_render::Camera;
+
+use super::view3d;
 
 /// What a left click-drag in the view does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,16 +43,32 @@ pub struct Tools {
     pub wind_y: f32,
 }
 
-/// The ray under screen point `p` of the view `rect`.
-pub fn ray_at(camera: &Camera, rect: Rect, p: Pos2) -> Option<Ray> {
-    camera.ray(p.x - rect.min.x, p.y - rect.min.y, rect.width(), rect.height())
+/// Where the view is on the screen and the size of the image drawn into it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewRect {
+    /// The view on the screen, points.
+    pub rect: Rect,
+    /// The drawn image (stretched over `rect`), pixels.
+    pub image: (u32, u32),
+}
+
+/// The ray under screen point `p` of the view.
+pub fn ray_at(camera: &Camera, view: ViewRect, p: Pos2) -> Option<Ray> {
+    let (x, y) = view3d::to_image(view.rect, view.image, p);
+    camera.pick_ray(x, y, view.image.0 as f32, view.image.1 as f32)
+}
+
+/// Screen point of world point `p` as drawn in the view, if in front of the camera.
+pub fn screen_of(camera: &Camera, view: ViewRect, p: Vec3) -> Option<Pos2> {
+    let (w, h) = (view.image.0 as f32, view.image.1 as f32);
+    camera.project(p, w, h).map(|(x, y, _)| view3d::from_image(view.rect, view.image, x, y))
 }
 
 /// Handles this frame's pointer input over the view; returns a status line for what a tool did.
 pub fn handle(
     ui: &egui::Ui,
     response: &Response,
-    rect: Rect,
+    view: ViewRect,
     camera: &mut Camera,
     tool: Tool,
     tools: &mut Tools,
@@ -55,7 +77,7 @@ pub fn handle(
     let shift = ui.input(|i| i.modifiers.shift);
     let delta = response.drag_delta();
     if response.dragged_by(PointerButton::Middle) || (shift && response.dragged_by(PointerButton::Primary)) {
-        camera.pan(delta.x, delta.y, rect.height());
+        camera.pan(delta.x, delta.y, view.rect.height());
         return None;
     }
     if response.dragged_by(PointerButton::Secondary)
@@ -70,7 +92,7 @@ pub fn handle(
         }
     }
     let pointer = response.interact_pointer_pos().or(response.hover_pos());
-    let ray = pointer.and_then(|p| ray_at(camera, rect, p));
+    let ray = pointer.and_then(|p| ray_at(camera, view, p));
     match tool {
         Tool::Orbit => None,
         Tool::Ignite if response.clicked_by(PointerButton::Primary) => {
@@ -82,7 +104,7 @@ pub fn handle(
         }
         Tool::Ignite => None,
         Tool::Drag => drag_tool(response, camera, tools, world, ray),
-        Tool::Wind => wind_tool(ui, response, rect, camera, tools, world, ray),
+        Tool::Wind => wind_tool(ui, response, view, camera, tools, world, ray),
     }
 }
 
@@ -115,7 +137,7 @@ fn drag_tool(
 fn wind_tool(
     ui: &egui::Ui,
     response: &Response,
-    rect: Rect,
+    view: ViewRect,
     camera: &Camera,
     tools: &mut Tools,
     world: &mut World,
@@ -128,15 +150,12 @@ fn wind_tool(
     }
     let from = tools.wind_from?;
     let start = ui.ctx().input(|i| i.pointer.press_origin());
-    let (a, b) = match (start.and_then(|s| ray_at(camera, rect, s)), ray) {
+    let (a, b) = match (start.and_then(|s| ray_at(camera, view, s)), ray) {
         (Some(s), Some(r)) => drag_on_ground(&s, &r, tools.wind_y).unwrap_or((from, from)),
         _ => (from, from),
     };
     // The arrow of the wind being set.
-    let vp = camera.view_proj(rect.width() / rect.height());
-    let scr =
-        |p: Vec3| camera.project(&vp, p, rect.width(), rect.height()).map(|(x, y, _)| rect.min + egui::vec2(x, y));
-    if let (Some(p), Some(q)) = (scr(a), scr(b)) {
+    if let (Some(p), Some(q)) = (screen_of(camera, view, a), screen_of(camera, view, b)) {
         ui.painter().arrow(p, q - p, Stroke::new(3.0, Color32::from_rgb(120, 200, 255)));
     }
     if response.drag_stopped() {
