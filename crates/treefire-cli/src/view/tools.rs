@@ -171,3 +171,37 @@ fn wind_tool(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use treefire::world_builder::default_scene;
+
+    /// The picking ray through the screen point where a branch is drawn hits that branch, at half render scale
+    /// in a view that does not start at the window's corner and has another aspect than the fitted camera's.
+    #[test]
+    fn the_ray_under_a_drawn_branch_hits_it_at_any_render_scale() {
+        let world = World::from_scene(&default_scene()).unwrap().world;
+        let camera = Camera::fit(&world);
+        let rect = Rect::from_min_size(egui::pos2(30.0, 12.0), egui::vec2(960.0, 780.0));
+        let rods = &world.trees[0].rods;
+        let mut hits = 0;
+        for scale in [1.0, 0.5, 0.25] {
+            let view = ViewRect { rect, image: view3d::image_size(rect, 1.0, scale) };
+            for e in (0..rods.element_count()).step_by(97) {
+                let (a, b) = (rods.x[rods.elem_a[e] as usize], rods.x[rods.elem_b[e] as usize]);
+                let mid = 0.5 * (a + b);
+                let p = screen_of(&camera, view, mid).expect("the fitted camera sees the tree");
+                assert!(rect.contains(p), "element {e} drawn at {p:?}, outside the view");
+                let ray = ray_at(&camera, view, p).unwrap();
+                let hit = pick(&world, &ray).expect("the ray through a drawn branch hits the tree");
+                // What is hit is on the ray through that point, no farther than the branch itself.
+                let back = screen_of(&camera, view, hit.point).unwrap();
+                assert!((back - p).length() < 0.5, "hit drawn at {back:?}, the mouse at {p:?}");
+                assert!(hit.distance <= (mid - ray.origin).length() + 1e-3, "hit beyond the branch");
+                hits += (hit.element == e) as usize;
+            }
+        }
+        assert!(hits > 0, "no ray hit the very element it was aimed at");
+    }
+}
