@@ -55,6 +55,8 @@ pub struct Outcome {
     pub seconds: f64,
     /// Simulation steps run.
     pub steps: u64,
+    /// Wall time spent in those steps, s (the rest of `seconds` is drawing: the 3D view, egui, presenting).
+    pub sim_seconds: f64,
 }
 
 /// Frames per second over the last second.
@@ -102,6 +104,7 @@ pub struct ViewerApp {
     drawn: u64,
     first_frame: Option<Instant>,
     steps: u64,
+    sim_seconds: f64,
     shot: Option<Receiver<Arc<ColorImage>>>,
     outcome: Arc<Mutex<Outcome>>,
 }
@@ -134,6 +137,7 @@ impl ViewerApp {
             drawn: 0,
             first_frame: None,
             steps: 0,
+            sim_seconds: 0.0,
             shot: None,
             outcome,
         }
@@ -184,9 +188,11 @@ impl ViewerApp {
 
     fn step_simulation(&mut self, n: u32) {
         let dt = self.scene.simulation.dt;
+        let t = Instant::now();
         for _ in 0..n {
             self.world.step(dt);
         }
+        self.sim_seconds += t.elapsed().as_secs_f64();
         self.steps += n as u64;
         self.undrawn += n as f32 * dt;
     }
@@ -239,6 +245,7 @@ impl ViewerApp {
             o.frames = self.drawn;
             o.seconds = self.first_frame.map_or(0.0, |t| t.elapsed().as_secs_f64());
             o.steps = self.steps;
+            o.sim_seconds = self.sim_seconds;
         }
         self.shot = None;
         ctx.send_viewport_cmd(egui::ViewportCommand::Close);

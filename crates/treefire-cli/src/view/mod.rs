@@ -126,8 +126,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         }
         let fps = if o.seconds > 0.0 { (o.frames.saturating_sub(1)) as f64 / o.seconds } else { 0.0 };
         eprintln!(
-            "treefire view: {} frames in {:.1} s ({fps:.1} frames/s), {} simulation steps",
-            o.frames, o.seconds, o.steps
+            "treefire view: {} frames in {:.1} s ({fps:.1} frames/s), {} simulation steps taking {:.1} s",
+            o.frames, o.seconds, o.steps, o.sim_seconds
         );
     }
     Ok(())
