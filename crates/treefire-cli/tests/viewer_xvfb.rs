@@ -136,3 +136,21 @@ fn viewer_window_shows_tree_fire_and_panel() {
     let diff: f64 = (0..3).map(|c| (view_sum[c] / nv - panel_sum[c] / np).abs()).sum();
     assert!(diff > 6.0, "panel and view look alike (mean colour difference {diff:.1})");
 }
+
+/// A render scale outside 0.1–1 is refused in one line before any window opens (no display needed).
+#[test]
+fn a_bad_render_scale_is_one_line_and_no_window() {
+    for bad in ["0", "1.5", "NaN", "-0.5"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_treefire"))
+            .args(["view", "--frames", "1", &format!("--render-scale={bad}")])
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "--render-scale {bad} was accepted");
+        assert!(stderr.contains("--render-scale") && stderr.contains("0.1 and 1"), "{bad}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{bad}: not one line: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}

@@ -62,6 +62,9 @@ pub struct ViewArgs {
 const DEFAULT_RENDER_SCALE: f32 = 0.5;
 
 pub fn run(args: &ViewArgs) -> Result<()> {
+    if !(args.render_scale.is_finite() && view3d::SCALE_RANGE.contains(&args.render_scale)) {
+        bail!("--render-scale {}: must be between 0.1 and 1", args.render_scale);
+    }
     let (scene, label) = match &args.scene {
         Some(p) => (Scene::load(p)?, p.display().to_string()),
         None => (default_scene(), "default scene".to_string()),
@@ -74,9 +77,6 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         bail!(
             "cannot open a window: neither DISPLAY nor WAYLAND_DISPLAY is set (headless? try xvfb-run treefire view …)"
         );
-    }
-    if !(args.render_scale.is_finite() && view3d::SCALE_RANGE.contains(&args.render_scale)) {
-        bail!("--render-scale {}: must be between 0.1 and 1", args.render_scale);
     }
     let script = Script {
         frames: args.frames.or(args.screenshot.as_ref().map(|_| 60)),
