@@ -165,7 +165,7 @@ fn fig10_fir_lit_at_the_bottom_burns_faster_than_at_the_top() {
 }
 
 #[test]
-#[ignore = "does not reproduce at reduced size: the bush (4–38 kW) does not light the fir, see scenes/README.md"]
+#[ignore = "does not reproduce: in still air the bush (peak 113 kW) heats only its own column; the air at the fir stays < 50 °C, see scenes/README.md"]
 fn fig11_bush_ignites_the_tree_through_the_air() {
     let over = [
         ("fire.velocity_resolution", "16"),
