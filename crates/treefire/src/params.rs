@@ -161,6 +161,14 @@ pub struct CombustionParams {
     /// flames 800–1300 °C). The heat not given to the air is what a real flame
     /// radiates away or cannot burn for lack of oxygen.
     pub max_air_temperature: f32,
+    /// Fraction of the flames' heat release that reaches this tree's wood and
+    /// leaves as radiation (`combustion::radiation`, point-source model).
+    /// Unitless, range [0, 0.6], default 0 (off). 0.2–0.4 is measured for
+    /// vegetation fires; `scenes/fig11_bush.toml` uses 0.3.
+    ///
+    /// Departure from [P17]: the paper has no radiation. Off by default, so
+    /// every scene calibrated without it is unchanged.
+    pub radiant_fraction: f32,
     /// Mass per unit area of a leaf. kg m⁻², range [0.01, 2], default 0.1 (fresh broadleaf).
     pub leaf_areal_mass: f32,
     /// Use the naive model of [P17] §8.1.2 (no char insulation, mass loss
@@ -192,6 +200,7 @@ impl Default for CombustionParams {
             flame_length: 0.06,
             blow_off_speed: 10.0,
             max_air_temperature: 1300.0,
+            radiant_fraction: 0.0,
             leaf_areal_mass: 0.1,
             naive: false,
         }
@@ -222,6 +231,7 @@ impl CombustionParams {
         c("max_air_temperature", self.max_air_temperature, 100.0, 3000.0, "degC")?;
         c("flame_length", self.flame_length, 0.0, 10.0, "m")?;
         c("blow_off_speed", self.blow_off_speed, 0.0, 200.0, "m s^-1")?;
+        c("radiant_fraction", self.radiant_fraction, 0.0, 0.6, "")?;
         c("flame_temperature", self.flame_temperature, 0.0, 2000.0, "degC")?;
         c("critical_mass_flux", self.critical_mass_flux, 0.0, 0.1, "kg m^-2 s^-1")?;
         c("leaf_areal_mass", self.leaf_areal_mass, 0.01, 2.0, "kg m^-2")?;

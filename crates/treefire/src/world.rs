@@ -8,6 +8,7 @@ mod checkpoint_state;
 
 use glam::Vec3;
 
+use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
 use crate::coupling;
 use crate::fluid::FluidSolver;
@@ -201,12 +202,19 @@ pub struct World {
     pub timings: FrameTimings,
     /// Frames stepped.
     pub frame: u64,
+    /// Flame point sources for radiation; `None` when no tree receives any
+    /// (`CombustionParams::radiant_fraction` = 0 everywhere).
+    radiation: Option<FlameSources>,
 }
 
 impl World {
     /// A world at rest.
     pub fn new(sim: SimulationParams, trees: Vec<BurningTree>, fluid: FluidSolver) -> Self {
-        World { sim, trees, fluid, time: 0.0, timings: FrameTimings::default(), frame: 0 }
+        let radiation = trees.iter().any(|t| t.params.radiant_fraction > 0.0).then(|| {
+            let d = fluid.domain();
+            FlameSources::new(d.origin, d.max())
+        });
+        World { sim, trees, fluid, time: 0.0, timings: FrameTimings::default(), frame: 0, radiation }
     }
 
     /// One frame of `dt` seconds ([P17] §7; DESIGN.md "World::step").
@@ -233,6 +241,22 @@ impl World {
     /// Stage 2 for every tree.
     fn combustion(&mut self, dt: f32) {
         let t_amb = self.sim.ambient_temperature;
+        if let Some(rad) = &mut self.radiation {
+            // Sources: the flames of the last frame, of every tree.
+            rad.clear();
+            for tree in &self.trees {
+                rad.add(&tree.element_centres, &tree.sources.heat_w);
+                rad.add(&tree.leaf_positions, &tree.leaf_sources.heat_w);
+            }
+            rad.collect();
+            for tree in &mut self.trees {
+                let chi = tree.params.radiant_fraction;
+                if chi > 0.0 {
+                    rad.rise(chi, &tree.element_centres, &mut tree.surface.radiant);
+                    rad.rise(chi, &tree.leaf_positions, &mut tree.leaves.radiant);
+                }
+            }
+        }
         for tree in &mut self.trees {
             tree.combust(&self.fluid, t_amb, dt);
         }

@@ -165,13 +165,12 @@ fn fig10_fir_lit_at_the_bottom_burns_faster_than_at_the_top() {
 }
 
 #[test]
-#[ignore = "does not reproduce: in still air the bush (peak 113 kW) heats only its own column; the air at the fir stays < 50 °C, see scenes/README.md"]
 fn fig11_bush_ignites_the_tree_through_the_air() {
     let over = [
         ("fire.velocity_resolution", "16"),
         ("tree[0].particles", "400"),
         ("tree[1].particles", "400"),
-        ("simulation.duration", "20"),
+        ("simulation.duration", "30"),
     ];
     let s = scene("fig11_bush", &over);
     // No emitter reaches the fir.
@@ -192,7 +191,12 @@ fn fig11_bush_ignites_the_tree_through_the_air() {
         tr.tree_mass[m.len() - 1][1]
     );
     let (bush, fir) = (bush.expect("the bush ignites"), fir.expect("the fir ignites"));
-    assert!(fir > bush, "the fir catches fire from the bush, after it");
+    let peak = tr.tree_hrr.iter().map(|h| h[0]).fold(0.0, f64::max);
+    let at_fir = tr.tree_hrr[tr.t.iter().position(|&t| t >= fir).unwrap()][0];
+    eprintln!("fig11_bush: bush peak {:.0} kW, {:.0} kW when the fir ignites", peak / 1e3, at_fir / 1e3);
+    assert!(fir > bush + 5.0, "the fir catches fire only after the bush has burnt a while: {bush} s, {fir} s");
+    assert!(peak > 200e3, "the bush burns like a shrub (several hundred kW): {peak} W");
+    assert!(at_fir > 100e3, "the bush is burning hard when the fir ignites: {at_fir} W");
     // Control: the same scene with a soaking-wet bush that cannot burn.
     let mut wet = over.to_vec();
     wet.push(("tree[0].combustion.moisture", "1.0"));

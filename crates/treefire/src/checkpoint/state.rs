@@ -9,7 +9,9 @@ use crate::rod::RodState;
 
 /// Every per-element array of the bark ([P17] §6: M, T_s, W, H, H_c, A, k, …).
 pub fn visit_surface(v: &mut dyn StateVisitor, p: &str, s: &mut SurfaceState) {
-    let SurfaceState { a0, h0, m0, m, t_s, w, h, h_c, area, k, flame, exposure } = s;
+    // `radiant` is not state: the world recomputes it every frame from the
+    // last frame's sources (walked by `visit_sources`) before it is used.
+    let SurfaceState { a0, h0, m0, m, t_s, w, h, h_c, area, k, flame, exposure, radiant: _ } = s;
     for (name, a) in [
         ("a0", a0),
         ("h0", h0),
@@ -30,7 +32,7 @@ pub fn visit_surface(v: &mut dyn StateVisitor, p: &str, s: &mut SurfaceState) {
 
 /// Every per-leaf array.
 pub fn visit_leaves(v: &mut dyn StateVisitor, p: &str, l: &mut LeafState) {
-    let LeafState { a0, m0, m, area, t_s, w, k, flame } = l;
+    let LeafState { a0, m0, m, area, t_s, w, k, flame, radiant: _ } = l;
     for (name, a) in
         [("a0", a0), ("m0", m0), ("m", m), ("area", area), ("t_s", t_s), ("w", w), ("k", k), ("flame", flame)]
     {

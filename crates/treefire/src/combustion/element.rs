@@ -4,7 +4,7 @@
 //! mass-loss rate follows from k (Eq. 7 with char insulation, the naive
 //! model, or a leaf's blade) differs, and the caller passes it in.
 
-use super::{blow_off, heat_transfer, moisture, pyrolysis, sources};
+use super::{blow_off, heat_transfer, moisture, pyrolysis, radiation, sources};
 use crate::params::CombustionParams;
 
 /// An element's state before the step.
@@ -22,6 +22,8 @@ pub struct ElementIn {
     pub t_air: f32,
     /// Air speed of the grid at the element, m s⁻¹ (flame blow-off).
     pub air_speed: f32,
+    /// Radiant temperature rise from nearby flames, °C (`radiation`; 0 when off).
+    pub radiant: f32,
     /// Surface diffusion coefficient a, m² s⁻¹ (0 for leaves).
     pub a: f32,
     /// ∇²T_s from the mesh's graph Laplacian, °C m⁻² (0 for leaves).
@@ -66,6 +68,7 @@ pub fn advance(
     let b = moisture::heat_transfer_coefficient(e.w, p.b_dry, p.b_wet_ratio * p.b_dry);
     let kept = blow_off::blow_off_factor(e.air_speed, p.blow_off_speed);
     let felt = heat_transfer::felt_air_temperature(e.t_air, e.exposure * kept, p.flame_temperature);
+    let felt = radiation::felt_with_radiation(felt, e.t_air, e.radiant, p.flame_temperature);
     let dts = heat_transfer::surface_temperature_rate(e.a, e.laplacian, b, felt, e.t_s);
     let dw = if e.w > 0.0 { moisture::evaporation_rate(p.w, e.t_s, t_amb) } else { 0.0 };
     let k = if e.m > 0.0 { pyrolysis::reaction_rate(e.t_s, p.t0, p.t1, p.delta_m) } else { 0.0 };

@@ -26,6 +26,10 @@ pub struct LeafState {
     pub k: Vec<f32>,
     /// Flaming fraction of the last step.
     pub flame: Vec<f32>,
+    /// Radiant temperature rise from nearby flames, °C (`combustion::radiation`;
+    /// zeros when off). Set by the world before `step`.
+    #[serde(default)]
+    pub radiant: Vec<f32>,
 }
 
 impl LeafState {
@@ -42,6 +46,7 @@ impl LeafState {
             w: vec![moisture; n],
             k: vec![0.0; n],
             flame: vec![0.0; n],
+            radiant: vec![0.0; n],
         }
     }
 
@@ -68,6 +73,10 @@ impl LeafState {
         out: &mut SurfaceSources,
     ) {
         assert!(t_air.len() == self.len() && air_speed.len() == self.len());
+        if self.radiant.len() != self.len() {
+            // A state saved before radiation existed.
+            self.radiant.resize(self.len(), 0.0);
+        }
         let (dm_out, heat_out, smoke_out) = (&mut out.dm_dt[..], &mut out.heat_w[..], &mut out.smoke[..]);
         (
             (
@@ -78,13 +87,13 @@ impl LeafState {
                 &mut self.k[..],
                 &mut self.flame[..],
             ),
-            (&self.a0[..], &self.m0[..], t_air, air_speed),
+            (&self.a0[..], &self.m0[..], t_air, air_speed, &self.radiant[..]),
             (dm_out, heat_out, smoke_out),
         )
             .into_par_iter()
             .with_min_len(2048)
             .for_each(
-                |((m, area, t_s, w, k_out, flame), (&a0, &m0, &t_a, &speed), (dm_o, heat_o, smoke_o))| {
+                |((m, area, t_s, w, k_out, flame), (&a0, &m0, &t_a, &speed, &radiant), (dm_o, heat_o, smoke_o))| {
                     let input = ElementIn {
                         m: *m,
                         w: *w,
@@ -92,6 +101,7 @@ impl LeafState {
                         exposure: *flame,
                         t_air: t_a,
                         air_speed: speed,
+                        radiant,
                         a: 0.0,
                         laplacian: 0.0,
                         a0,

@@ -7,6 +7,7 @@
 //! - [`element`]: one element's frame, shared by bark and leaves;
 //! - [`blow_off`]: a fast air stream strips the sub-grid flame off the wood;
 //! - [`flame_contact`]: flame sheets climbing the bark (sub-grid flame spread);
+//! - [`radiation`]: flames heating nearby fuel by radiation (point sources, off by default);
 //! - [`surface`]: the SoA state of a tree's surface elements and the per-frame kernel;
 //! - [`leaves`]: the same for leaves (no char insulation, no diffusion).
 
@@ -17,6 +18,7 @@ pub mod heat_transfer;
 pub mod leaves;
 pub mod moisture;
 pub mod pyrolysis;
+pub mod radiation;
 pub mod sources;
 pub mod surface;
 

@@ -36,6 +36,10 @@ pub struct SurfaceState {
     /// Flame exposure: how much of a flame sheet covers the element, its own
     /// or one climbing from below (`combustion::flame_contact`), in [0, 1].
     pub exposure: Vec<f32>,
+    /// Radiant temperature rise from nearby flames, °C (`combustion::radiation`;
+    /// zeros when the tree's `radiant_fraction` is 0). Set by the world before `step`.
+    #[serde(default)]
+    pub radiant: Vec<f32>,
 }
 
 /// What the surface gives to the air in one step, per element.
@@ -73,6 +77,7 @@ impl SurfaceState {
             k: vec![0.0; n],
             flame: vec![0.0; n],
             exposure: vec![0.0; n],
+            radiant: vec![0.0; n],
             a0,
             h0,
         }
@@ -110,6 +115,10 @@ impl SurfaceState {
     ) {
         let n = self.len();
         assert!(t_air.len() == n && air_speed.len() == n && laplacian.len() == n && out.dm_dt.len() == n);
+        if self.radiant.len() != n {
+            // A state saved before radiation existed.
+            self.radiant.resize(n, 0.0);
+        }
         let rho = p.rho;
         (
             (
@@ -124,6 +133,7 @@ impl SurfaceState {
                 &mut self.k[..],
                 &mut self.flame[..],
                 &self.exposure[..],
+                &self.radiant[..],
                 &self.a0[..],
                 &self.h0[..],
                 t_air,
@@ -137,7 +147,7 @@ impl SurfaceState {
             .for_each(
                 |(
                     (m, t_s, w, h, h_c, area),
-                    (k_out, flame, &exposure, &a0, &h0, &t_a, &speed, &lap),
+                    (k_out, flame, &exposure, &radiant, &a0, &h0, &t_a, &speed, &lap),
                     (dm_out, heat_out, smoke_out),
                 )| {
                     let input = ElementIn {
@@ -147,6 +157,7 @@ impl SurfaceState {
                         exposure: exposure.max(*flame),
                         t_air: t_a,
                         air_speed: speed,
+                        radiant,
                         a: p.a,
                         laplacian: lap,
                         a0,
