@@ -117,7 +117,8 @@ impl BurningTree {
     fn rod_dynamics(&mut self, fluid: &FluidSolver, gravity: f32, dt: f32) {
         let p = &self.rod_params;
         self.burnt.apply(&self.surface, &self.model.mesh.elements, &mut self.rods);
-        coupling::drag::apply_drag(&mut self.rods, |x| fluid.sample_velocity(x), p.air_density, p.drag_coefficient);
+        let air = coupling::air::AirSampler::new(fluid);
+        coupling::drag::apply_drag(&mut self.rods, |x| air.velocity(x), p.air_density, p.drag_coefficient);
         self.rods.step(dt, Vec3::new(0.0, -gravity, 0.0));
         self.rods.update_strain(p.strain_unit);
         if p.breaking {
@@ -144,11 +145,11 @@ impl BurningTree {
     }
 
     /// Stage 2: sample T_a, then advance surface elements and leaves (Eq. 4–13).
+    /// Never inlined, so that profilers can count TC on its own (docs/benchmarks.md).
+    #[inline(never)]
     fn combust(&mut self, fluid: &FluidSolver, t_amb: f32, dt: f32) {
-        coupling::air::sample_air_temperature(fluid, &self.element_centres, &mut self.t_air);
-        coupling::air::sample_air_temperature(fluid, &self.leaf_positions, &mut self.leaf_t_air);
-        coupling::air::sample_air_speed(fluid, &self.element_centres, &mut self.air_speed);
-        coupling::air::sample_air_speed(fluid, &self.leaf_positions, &mut self.leaf_air_speed);
+        coupling::air::sample_air(fluid, &self.element_centres, &mut self.t_air, &mut self.air_speed);
+        coupling::air::sample_air(fluid, &self.leaf_positions, &mut self.leaf_t_air, &mut self.leaf_air_speed);
         self.model.mesh.apply_laplacian(&self.surface.t_s, &mut self.laplacian);
         let adj = &self.model.mesh.adjacency;
         let s = &mut self.surface;

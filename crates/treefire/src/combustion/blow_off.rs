@@ -29,11 +29,36 @@
 /// speed counts as still air.
 #[inline]
 pub fn blow_off_factor(speed: f32, u_blow_off: f32) -> f32 {
-    if u_blow_off.is_nan() || u_blow_off <= 0.0 || u_blow_off.is_infinite() || !speed.is_finite() {
-        return 1.0;
+    BlowOff::new(u_blow_off).factor(speed)
+}
+
+/// [`blow_off_factor`] with the blow-off speed checked once, for a loop
+/// over many elements (same results bit for bit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlowOff {
+    /// The blow-off speed, m/s; None when blow-off is disabled.
+    u: Option<f32>,
+}
+
+impl BlowOff {
+    /// Blow-off at `u_blow_off` m/s (disabled when non-positive or non-finite).
+    #[inline]
+    pub fn new(u_blow_off: f32) -> Self {
+        let off = u_blow_off.is_nan() || u_blow_off <= 0.0 || u_blow_off.is_infinite();
+        BlowOff { u: (!off).then_some(u_blow_off) }
     }
-    let onset = 0.5 * u_blow_off;
-    ((u_blow_off - speed) / (u_blow_off - onset)).clamp(0.0, 1.0)
+
+    /// Surviving fraction of the flame at air speed `speed`, m/s.
+    #[inline]
+    pub fn factor(self, speed: f32) -> f32 {
+        match self.u {
+            Some(u) if speed.is_finite() => {
+                let onset = 0.5 * u;
+                ((u - speed) / (u - onset)).clamp(0.0, 1.0)
+            }
+            _ => 1.0,
+        }
+    }
 }
 
 #[cfg(test)]

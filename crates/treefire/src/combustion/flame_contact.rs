@@ -19,6 +19,9 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
+/// Elements per rayon task of the sweep.
+const GRAIN: usize = 4096;
+
 /// Decay factor of flame exposure from an element at `from` to one at `to`:
 /// exp(−d / (L_f·cos θ)) for an upward step, 0 for sideways or downward.
 #[inline]
@@ -37,6 +40,8 @@ pub fn contact_factor(from: Vec3, to: Vec3, flame_length: f32) -> f32 {
 
 /// One sweep: `out[i] = max(flame[i], max_j prev[j]·contact_factor(x_j, x_i))`
 /// over the surface neighbours j of i (CSR `start`, `neighbor`).
+/// (Never inlined, so that profilers see it as a kernel of its own.)
+#[inline(never)]
 pub fn spread_exposure(
     start: &[u32],
     neighbor: &[u32],
@@ -46,16 +51,21 @@ pub fn spread_exposure(
     flame_length: f32,
     out: &mut [f32],
 ) {
-    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, o)| {
-        let mut e = flame[i];
-        let xi = centres[i];
-        for &j in &neighbor[start[i] as usize..start[i + 1] as usize] {
-            let j = j as usize;
-            if prev[j] > e {
-                e = e.max(prev[j] * contact_factor(centres[j], xi, flame_length));
+    let n = out.len();
+    assert!(start.len() == n + 1 && centres.len() == n && flame.len() == n && prev.len() == n);
+    out.par_chunks_mut(GRAIN).enumerate().for_each(|(c, out)| {
+        let lo = c * GRAIN;
+        for (i, o) in (lo..).zip(out.iter_mut()) {
+            let mut e = flame[i];
+            let xi = centres[i];
+            for &j in &neighbor[start[i] as usize..start[i + 1] as usize] {
+                let j = j as usize;
+                if prev[j] > e {
+                    e = e.max(prev[j] * contact_factor(centres[j], xi, flame_length));
+                }
             }
+            *o = e.min(1.0);
         }
-        *o = e.min(1.0);
     });
 }
 

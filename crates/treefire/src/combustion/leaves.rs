@@ -7,6 +7,9 @@ use super::element::{self, ElementIn};
 use super::{pyrolysis, SurfaceSources};
 use crate::params::CombustionParams;
 
+/// Leaves per rayon task of the leaf kernel.
+const GRAIN: usize = 2048;
+
 /// Per-leaf state, structure of arrays.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct LeafState {
@@ -67,43 +70,62 @@ impl LeafState {
         dt: f32,
         out: &mut SurfaceSources,
     ) {
-        assert!(t_air.len() == self.len() && air_speed.len() == self.len());
-        let (dm_out, heat_out, smoke_out) = (&mut out.dm_dt[..], &mut out.heat_w[..], &mut out.smoke[..]);
+        let n = self.len();
+        let lens = [
+            &self.m0,
+            &self.m,
+            &self.area,
+            &self.t_s,
+            &self.w,
+            &self.k,
+            &self.flame,
+            &out.dm_dt,
+            &out.heat_w,
+            &out.smoke,
+        ];
+        assert!(t_air.len() == n && air_speed.len() == n && lens.iter().all(|v| v.len() == n));
+        let consts = element::FrameConstants::new(p, t_amb, dt);
+        let c = GRAIN;
         (
             (
-                &mut self.m[..],
-                &mut self.area[..],
-                &mut self.t_s[..],
-                &mut self.w[..],
-                &mut self.k[..],
-                &mut self.flame[..],
+                self.m.par_chunks_mut(c),
+                self.area.par_chunks_mut(c),
+                self.t_s.par_chunks_mut(c),
+                self.w.par_chunks_mut(c),
+                self.k.par_chunks_mut(c),
+                self.flame.par_chunks_mut(c),
             ),
-            (&self.a0[..], &self.m0[..], t_air, air_speed),
-            (dm_out, heat_out, smoke_out),
+            (self.a0.par_chunks(c), self.m0.par_chunks(c), t_air.par_chunks(c), air_speed.par_chunks(c)),
+            (out.dm_dt.par_chunks_mut(c), out.heat_w.par_chunks_mut(c), out.smoke.par_chunks_mut(c)),
         )
             .into_par_iter()
-            .with_min_len(2048)
-            .for_each(
-                |((m, area, t_s, w, k_out, flame), (&a0, &m0, &t_a, &speed), (dm_o, heat_o, smoke_o))| {
+            .for_each(move |((m, area, t_s, w, k, flame), (a0, m0, t_air, speed), (dm, heat, smoke))| {
+                let consts = consts; // a local, kept in registers by the loop
+                let len = m.len();
+                let (area, t_s, w, k, flame) =
+                    (&mut area[..len], &mut t_s[..len], &mut w[..len], &mut k[..len], &mut flame[..len]);
+                let (a0, m0, t_air, speed) = (&a0[..len], &m0[..len], &t_air[..len], &speed[..len]);
+                let (dm, heat, smoke) = (&mut dm[..len], &mut heat[..len], &mut smoke[..len]);
+                for i in 0..len {
                     let input = ElementIn {
-                        m: *m,
-                        w: *w,
-                        t_s: *t_s,
-                        exposure: *flame,
-                        t_air: t_a,
-                        air_speed: speed,
+                        m: m[i],
+                        w: w[i],
+                        t_s: t_s[i],
+                        exposure: flame[i],
+                        t_air: t_air[i],
+                        air_speed: speed[i],
                         a: 0.0,
                         laplacian: 0.0,
-                        a0,
-                        water_basis: m0,
+                        a0: a0[i],
+                        water_basis: m0[i],
                     };
-                    let ar = *area;
-                    let o = element::advance(p, t_amb, dt, input, |k, _| pyrolysis::mass_loss_rate(k, 1.0, ar));
-                    (*m, *w, *t_s, *k_out, *dm_o, *flame) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
-                    (*heat_o, *smoke_o) = (o.heat_w, o.smoke);
-                    *area = a0 * (o.m / m0).clamp(0.0, 1.0);
-                },
-            );
+                    let ar = area[i];
+                    let o = element::advance(&consts, input, |k, _| pyrolysis::mass_loss_rate(k, 1.0, ar));
+                    (m[i], w[i], t_s[i], k[i], dm[i], flame[i]) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
+                    (heat[i], smoke[i]) = (o.heat_w, o.smoke);
+                    area[i] = a0[i] * (o.m / m0[i]).clamp(0.0, 1.0);
+                }
+            });
     }
 }
 

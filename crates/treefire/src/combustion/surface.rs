@@ -7,6 +7,9 @@ use super::element::{self, ElementIn};
 use super::pyrolysis;
 use crate::params::CombustionParams;
 
+/// Elements per rayon task of the surface kernel.
+const GRAIN: usize = 2048;
+
 /// Per-element combustion state of one tree's branch surface, structure of arrays.
 /// Index i is the surface element (triangle) i of the tree's branch mesh.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -109,64 +112,90 @@ impl SurfaceState {
         out: &mut SurfaceSources,
     ) {
         let n = self.len();
-        assert!(t_air.len() == n && air_speed.len() == n && laplacian.len() == n && out.dm_dt.len() == n);
-        let rho = p.rho;
+        let lens = [&self.h0, &self.m, &self.t_s, &self.w, &self.h, &self.h_c, &self.area, &self.k, &self.flame];
+        let lens = lens.into_iter().chain([&self.exposure, &out.dm_dt, &out.heat_w, &out.smoke]);
+        assert!(
+            t_air.len() == n && air_speed.len() == n && laplacian.len() == n && lens.into_iter().all(|v| v.len() == n)
+        );
+        let consts = element::FrameConstants::new(p, t_amb, dt);
+        let (rho, a, naive, c_min, c_r, kappa) = (p.rho, p.a, p.naive, p.c_min, p.c_r, p.kappa);
+        let c = GRAIN;
         (
             (
-                &mut self.m[..],
-                &mut self.t_s[..],
-                &mut self.w[..],
-                &mut self.h[..],
-                &mut self.h_c[..],
-                &mut self.area[..],
+                self.m.par_chunks_mut(c),
+                self.t_s.par_chunks_mut(c),
+                self.w.par_chunks_mut(c),
+                self.h.par_chunks_mut(c),
+                self.h_c.par_chunks_mut(c),
+                self.area.par_chunks_mut(c),
+                self.k.par_chunks_mut(c),
+                self.flame.par_chunks_mut(c),
             ),
             (
-                &mut self.k[..],
-                &mut self.flame[..],
-                &self.exposure[..],
-                &self.a0[..],
-                &self.h0[..],
-                t_air,
-                air_speed,
-                laplacian,
+                self.exposure.par_chunks(c),
+                self.a0.par_chunks(c),
+                self.h0.par_chunks(c),
+                t_air.par_chunks(c),
+                air_speed.par_chunks(c),
+                laplacian.par_chunks(c),
             ),
-            (&mut out.dm_dt[..], &mut out.heat_w[..], &mut out.smoke[..]),
+            (out.dm_dt.par_chunks_mut(c), out.heat_w.par_chunks_mut(c), out.smoke.par_chunks_mut(c)),
         )
             .into_par_iter()
-            .with_min_len(2048)
             .for_each(
-                |(
-                    (m, t_s, w, h, h_c, area),
-                    (k_out, flame, &exposure, &a0, &h0, &t_a, &speed, &lap),
-                    (dm_out, heat_out, smoke_out),
+                move |(
+                    (m, t_s, w, h, h_c, area, k, flame),
+                    (exposure, a0, h0, t_air, speed, lap),
+                    (dm, heat, smoke),
                 )| {
-                    let input = ElementIn {
-                        m: *m,
-                        w: *w,
-                        t_s: *t_s,
-                        exposure: exposure.max(*flame),
-                        t_air: t_a,
-                        air_speed: speed,
-                        a: p.a,
-                        laplacian: lap,
-                        a0,
-                        water_basis: a0 * h0 * rho * 0.5,
-                    };
-                    let (hc, ar) = (*h_c, *area);
-                    let o = element::advance(p, t_amb, dt, input, |k, m| {
-                        if p.naive {
-                            pyrolysis::naive_mass_loss_rate(k, m, rho, pyrolysis::NAIVE_REFERENCE_DEPTH)
-                        } else {
-                            pyrolysis::mass_loss_rate(k, pyrolysis::insulation(p.c_min, p.c_r, hc), ar)
+                    // Locals, so that the loop keeps them in registers.
+                    let (consts, rho, a, naive, c_min, c_r, kappa) = (consts, rho, a, naive, c_min, c_r, kappa);
+                    let len = m.len();
+                    let (t_s, w, h, h_c, area, k, flame) = (
+                        &mut t_s[..len],
+                        &mut w[..len],
+                        &mut h[..len],
+                        &mut h_c[..len],
+                        &mut area[..len],
+                        &mut k[..len],
+                        &mut flame[..len],
+                    );
+                    let (exposure, a0, h0, t_air, speed, lap) =
+                        (&exposure[..len], &a0[..len], &h0[..len], &t_air[..len], &speed[..len], &lap[..len]);
+                    let (dm, heat, smoke) = (&mut dm[..len], &mut heat[..len], &mut smoke[..len]);
+                    for i in 0..len {
+                        let (a0, h0) = (a0[i], h0[i]);
+                        let input = ElementIn {
+                            m: m[i],
+                            w: w[i],
+                            t_s: t_s[i],
+                            exposure: exposure[i].max(flame[i]),
+                            t_air: t_air[i],
+                            air_speed: speed[i],
+                            a,
+                            laplacian: lap[i],
+                            a0,
+                            water_basis: a0 * h0 * rho * 0.5,
+                        };
+                        let (hc, ar) = (h_c[i], area[i]);
+                        let o = element::advance(&consts, input, |k, m| {
+                            if naive {
+                                pyrolysis::naive_mass_loss_rate(k, m, rho, pyrolysis::NAIVE_REFERENCE_DEPTH)
+                            } else if k == 0.0 {
+                                // No reaction: −0·c·A whatever the insulation c (≥ 0), so skip its exp.
+                                pyrolysis::mass_loss_rate(k, 1.0, ar)
+                            } else {
+                                pyrolysis::mass_loss_rate(k, pyrolysis::insulation(c_min, c_r, hc), ar)
+                            }
+                        });
+                        (m[i], w[i], t_s[i], k[i], dm[i], flame[i]) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
+                        (heat[i], smoke[i]) = (o.heat_w, o.smoke);
+                        h[i] = pyrolysis::front_height(o.m, h0, rho, a0);
+                        if !naive {
+                            h_c[i] = pyrolysis::char_thickness(kappa, h0, h[i]);
                         }
-                    });
-                    (*m, *w, *t_s, *k_out, *dm_out, *flame) = (o.m, o.w, o.t_s, o.k, o.dm_dt, o.flame);
-                    (*heat_out, *smoke_out) = (o.heat_w, o.smoke);
-                    *h = pyrolysis::front_height(o.m, h0, rho, a0);
-                    if !p.naive {
-                        *h_c = pyrolysis::char_thickness(p.kappa, h0, *h);
+                        area[i] = pyrolysis::front_area(a0, h[i], h0);
                     }
-                    *area = pyrolysis::front_area(a0, *h, h0);
                 },
             );
     }

@@ -68,13 +68,19 @@ impl Laplacian {
     pub fn apply(&self, field: &[f32], out: &mut [f32]) {
         assert_eq!(field.len(), out.len());
         assert_eq!(field.len() + 1, self.start.len());
-        out.par_iter_mut().enumerate().for_each(|(i, o)| {
-            let fi = field[i];
-            let mut acc = 0.0f32;
-            for k in self.start[i] as usize..self.start[i + 1] as usize {
-                acc += self.weight[k] * (field[self.neighbor[k] as usize] - fi);
+        // Chunks of 4096 triangles per rayon task: one task per triangle costs
+        // more in scheduling than the few multiply-adds it does.
+        assert!(self.neighbor.len() == self.weight.len());
+        out.par_chunks_mut(4096).enumerate().for_each(|(c, out)| {
+            for (i, o) in (c * 4096..).zip(out.iter_mut()) {
+                let fi = field[i];
+                let mut acc = 0.0f32;
+                let (a, b) = (self.start[i] as usize, self.start[i + 1] as usize);
+                for (&w, &j) in self.weight[a..b].iter().zip(&self.neighbor[a..b]) {
+                    acc += w * (field[j as usize] - fi);
+                }
+                *o = acc;
             }
-            *o = acc;
         });
     }
 
