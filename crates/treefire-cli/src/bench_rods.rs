@@ -25,13 +25,24 @@ pub struct BenchRodsArgs {
     /// Tree preset.
     #[arg(long, default_value = "deciduous")]
     pub preset: String,
+    /// `RodState::refactor_angle` (rad): while calm, the factorisation is kept until an
+    /// element turned this much. 0 refactorises every frame (the worst case).
+    #[arg(long, default_value_t = treefire::rod::solver::REFACTOR_ANGLE)]
+    pub refactor_angle: f32,
     /// Print JSON: one `{"threads", "rows": [{"particles", "frame_ms"}]}` object per thread count, one per line.
     #[arg(long)]
     pub json: bool,
 }
 
-/// Median ms per frame of `frames` frames of the rods of a `particles`-node tree.
-fn time_rods(preset: Preset, particles: usize, frames: usize, rods: &RodParams) -> Result<(usize, f64)> {
+/// (particles, median ms per frame, factorisations per frame) of `frames` frames of
+/// the rods of a `particles`-node tree.
+fn time_rods(
+    preset: Preset,
+    particles: usize,
+    frames: usize,
+    rods: &RodParams,
+    refactor_angle: f32,
+) -> Result<(usize, f64, f64)> {
     let mut spec = GeneratorSpec::new(preset, 1);
     spec.particles = Some(particles);
     spec.leaves = Some(0);
@@ -39,12 +50,14 @@ fn time_rods(preset: Preset, particles: usize, frames: usize, rods: &RodParams) 
     let rho = Params::default().combustion.rho;
     let rest = RodRestState::from_tree(&graph, rho);
     let mut state = RodState::new(&rest, rods, rho);
+    state.refactor_angle = refactor_angle;
     let g = Vec3::new(0.0, -9.81, 0.0);
     state.preload(g);
     let dt = Params::default().simulation.dt;
     for _ in 0..5 {
         state.step(dt, g);
     }
+    let before = state.factorisations;
     let mut ms: Vec<f64> = (0..frames.max(1))
         .map(|_| {
             let t = Instant::now();
@@ -52,12 +65,13 @@ fn time_rods(preset: Preset, particles: usize, frames: usize, rods: &RodParams) 
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
+    let per_frame = (state.factorisations - before) as f64 / frames.max(1) as f64;
     ms.sort_by(f64::total_cmp);
     if std::env::var_os("TREEFIRE_BENCH_VERBOSE").is_some() {
         let (top, largest, tasks) = state.solver_partition();
         eprintln!("{particles} particles: serial top {top} elements, {tasks} tasks, largest {largest}");
     }
-    Ok((state.particle_count(), ms[ms.len() / 2]))
+    Ok((state.particle_count(), ms[ms.len() / 2], per_frame))
 }
 
 /// Runs the benchmark and prints a table or JSON.
@@ -66,18 +80,26 @@ pub fn run(args: &BenchRodsArgs) -> Result<()> {
     let rods = RodParams::default();
     for &threads in &args.threads {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
-        let rows: Vec<(usize, f64)> = pool.install(|| {
-            args.particles.iter().map(|&n| time_rods(preset, n, args.frames, &rods)).collect::<Result<_>>()
+        let rows: Vec<(usize, f64, f64)> = pool.install(|| {
+            args.particles
+                .iter()
+                .map(|&n| time_rods(preset, n, args.frames, &rods, args.refactor_angle))
+                .collect::<Result<_>>()
         })?;
         if args.json {
-            let rows: Vec<_> =
-                rows.iter().map(|&(p, ms)| serde_json::json!({"particles": p, "frame_ms": ms})).collect();
+            let rows: Vec<_> = rows
+                .iter()
+                .map(|&(p, ms, f)| serde_json::json!({"particles": p, "frame_ms": ms, "factorisations_per_frame": f}))
+                .collect();
             println!("{}", serde_json::json!({"threads": threads, "rows": rows}));
         } else {
-            println!("threads {threads} ({} substeps per 30 ms frame)", rods.substeps);
-            println!("{:>10} {:>10}", "particles", "frame_ms");
-            for (p, ms) in rows {
-                println!("{p:>10} {ms:>10.2}");
+            println!(
+                "threads {threads} ({} substeps per 30 ms frame, refactor angle {} rad)",
+                rods.substeps, args.refactor_angle
+            );
+            println!("{:>10} {:>10} {:>16}", "particles", "frame_ms", "factorisations");
+            for (p, ms, f) in rows {
+                println!("{p:>10} {ms:>10.2} {f:>16.2}");
             }
         }
     }

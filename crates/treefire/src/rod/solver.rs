@@ -39,9 +39,31 @@ pub const MIN_RADIUS_FRACTION: f32 = 0.05;
 /// Smallest mass a burnt element keeps, as a fraction of its rest mass.
 pub const MIN_MASS_FRACTION: f32 = 0.01;
 
+/// Default [`RodState::refactor_angle`]: while calm, the factorisation of the direct
+/// solve is kept across frames until some element has turned more than this (rad)
+/// since it was factorised (the Jacobians depend only on the orientations).
+pub const REFACTOR_ANGLE: f32 = 2e-3;
+
+/// A burnt element's radius must change by more than this fraction of its value at
+/// the last factorisation before [`RodState::set_burnt`] asks for a new one (E·I ∝ r⁴:
+/// ≤ 1 % stiffness error).
+pub const REFACTOR_RADIUS_FRACTION: f32 = 0.0025;
+
+/// As [`REFACTOR_RADIUS_FRACTION`], for the element's mass.
+pub const REFACTOR_MASS_FRACTION: f32 = 0.01;
+
 /// Volume of a truncated cone of length `h` between radii `r1`, `r2`, m³.
 fn frustum_volume(h: f32, r1: f32, r2: f32) -> f32 {
     std::f32::consts::PI * h * (r1 * r1 + r1 * r2 + r2 * r2) / 3.0
+}
+
+/// Whether a substep rebuilds the factorisation of the direct solve.
+#[derive(Debug, Clone, Copy)]
+enum Refactor {
+    Yes,
+    No,
+    /// Only if some element turned more than `refactor_angle` since the last one.
+    IfTurned,
 }
 
 /// Dynamic state of the Cosserat rods of one tree, structure of arrays.
@@ -130,6 +152,21 @@ pub struct RodState {
     pub broken: Vec<u32>,
     /// Substeps between refactorisations of the direct solve (`RodParams::refactor_interval`).
     pub refactor_interval: u32,
+    /// While calm (no grab, no contacts, nothing falling), a frame reuses the last
+    /// factorisation unless an element turned more than this (rad) since then, the
+    /// burnt radii or masses changed by more than [`REFACTOR_RADIUS_FRACTION`] /
+    /// [`REFACTOR_MASS_FRACTION`], or a joint broke. 0 refactorises every frame.
+    pub refactor_angle: f32,
+    /// Factorisations of the direct solve so far (for benchmarks).
+    pub factorisations: u64,
+    /// Orientations, radii and masses the current factorisation was built from.
+    fact_q: Vec<Quat>,
+    fact_radius: Vec<f32>,
+    fact_mass: Vec<f32>,
+    /// Broken joints when factorised.
+    fact_broken: usize,
+    /// The factorisation must be rebuilt at the next frame.
+    fact_stale: bool,
     solver: DirectSolver,
 }
 
@@ -193,6 +230,13 @@ impl RodState {
             inertia_scale: params.inertia_scale,
             broken: Vec::new(),
             refactor_interval: params.refactor_interval,
+            refactor_angle: REFACTOR_ANGLE,
+            factorisations: 0,
+            fact_q: rest.rest_q.clone(),
+            fact_radius: vec![0.0; ne],
+            fact_mass: vec![0.0; ne],
+            fact_broken: 0,
+            fact_stale: true,
             solver: DirectSolver::new(&parent_for_solver),
         };
         s.update_mechanics();
@@ -222,17 +266,32 @@ impl RodState {
 
     /// Sets the current radius (m) and mass (kg) of every element from the burnt
     /// state, clamped to [`MIN_RADIUS_FRACTION`] / [`MIN_MASS_FRACTION`] of rest, then
-    /// recomputes masses, inertias and compliances.
+    /// recomputes masses, inertias and compliances. The direct solve is refactorised
+    /// at the next frame only if a radius or mass moved by more than
+    /// [`REFACTOR_RADIUS_FRACTION`] / [`REFACTOR_MASS_FRACTION`] since the last
+    /// factorisation (burning changes them slowly).
     pub fn set_burnt(&mut self, radius: &[f32], mass: &[f32]) {
+        let mut changed = false;
         for e in 0..self.element_count() {
-            self.elem_radius[e] = radius[e].clamp(MIN_RADIUS_FRACTION * self.rest_radius[e], self.rest_radius[e]);
-            self.elem_mass[e] = mass[e].clamp(MIN_MASS_FRACTION * self.rest_elem_mass[e], self.rest_elem_mass[e]);
+            let r = radius[e].clamp(MIN_RADIUS_FRACTION * self.rest_radius[e], self.rest_radius[e]);
+            let m = mass[e].clamp(MIN_MASS_FRACTION * self.rest_elem_mass[e], self.rest_elem_mass[e]);
+            self.elem_radius[e] = r;
+            self.elem_mass[e] = m;
+            changed |= (r - self.fact_radius[e]).abs() > REFACTOR_RADIUS_FRACTION * self.fact_radius[e]
+                || (m - self.fact_mass[e]).abs() > REFACTOR_MASS_FRACTION * self.fact_mass[e];
         }
-        self.update_mechanics();
+        self.fact_stale |= changed;
+        self.recompute_mechanics();
     }
 
-    /// Particle masses, inertias and compliances from the current element radii and masses.
+    /// Particle masses, inertias and compliances from the current element radii and
+    /// masses; the direct solve is refactorised at the next frame.
     pub fn update_mechanics(&mut self) {
+        self.fact_stale = true;
+        self.recompute_mechanics();
+    }
+
+    fn recompute_mechanics(&mut self) {
         let (e_mod, g_mod) = (self.young_modulus, self.shear_modulus);
         self.mass.iter_mut().for_each(|m| *m = 0.0);
         self.radius.iter_mut().for_each(|r| *r = 0.0);
@@ -311,14 +370,40 @@ impl RodState {
         let substeps = if calm { self.substeps } else { self.interaction_substeps };
         let h = dt / substeps as f32;
         let every = self.refactor_interval.max(1);
+        // A factorisation built while interacting (it holds the grab) is not reused once calm.
+        let must = !calm || self.fact_stale || self.broken.len() != self.fact_broken || self.refactor_angle <= 0.0;
         for k in 0..substeps {
-            self.substep(h, gravity, k % every == 0);
+            let refactor = match k {
+                0 if !must => Refactor::IfTurned,
+                _ if k % every == 0 => Refactor::Yes,
+                _ => Refactor::No,
+            };
+            self.substep(h, gravity, refactor);
         }
+        self.fact_stale = !calm;
     }
 
-    fn substep(&mut self, h: f32, gravity: Vec3, refactor: bool) {
+    /// True when some element turned more than `refactor_angle` since the last factorisation.
+    fn turned_since_factorisation(&self) -> bool {
+        let cos_half = (0.5 * self.refactor_angle).cos();
+        self.q.par_iter().zip(self.fact_q.par_iter()).with_min_len(PAR_GRAIN).any(|(q, f)| q.dot(*f).abs() < cos_half)
+    }
+
+    fn substep(&mut self, h: f32, gravity: Vec3, refactor: Refactor) {
         let inv_h2 = 1.0 / (h * h);
         self.predict(h, gravity);
+        let refactor = match refactor {
+            Refactor::Yes => true,
+            Refactor::No => false,
+            Refactor::IfTurned => self.turned_since_factorisation(),
+        };
+        if refactor {
+            self.factorisations += 1;
+            self.fact_q.copy_from_slice(&self.q);
+            self.fact_radius.copy_from_slice(&self.elem_radius);
+            self.fact_mass.copy_from_slice(&self.elem_mass);
+            self.fact_broken = self.broken.len();
+        }
         self.solver.solve(
             SolveInput {
                 x: &mut self.x,
