@@ -11,6 +11,8 @@ pub const ZERO6: M6 = [[0.0; 6]; 6];
 
 /// A 6×6 matrix stored in f32 (halves the memory the solver streams per substep).
 pub type M6f = [[f32; 6]; 6];
+/// A 6-vector in f32.
+pub type V6f = [f32; 6];
 
 /// f64 → f32 storage.
 #[inline]
@@ -22,6 +24,65 @@ pub fn to32(a: &M6) -> M6f {
 #[inline]
 pub fn to64(a: &M6f) -> M6 {
     a.map(|r| r.map(|v| v as f64))
+}
+
+/// A symmetric 6×6 matrix in f32, upper triangle packed row by row (21 values
+/// instead of 36: the solver streams these every substep).
+pub type S6f = [f32; 21];
+
+/// Index of entry (i, j) of a packed symmetric 6×6 matrix.
+const fn sym_index(i: usize, j: usize) -> usize {
+    let (r, c) = if i <= j { (i, j) } else { (j, i) };
+    r * 6 - r * (r + 1) / 2 + c
+}
+
+const SYM: [[usize; 6]; 6] = {
+    let mut t = [[0; 6]; 6];
+    let mut i = 0;
+    while i < 6 {
+        let mut j = 0;
+        while j < 6 {
+            t[i][j] = sym_index(i, j);
+            j += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
+/// The upper triangle of `a` (assumed symmetric), packed, in f32.
+pub fn pack_sym(a: &M6) -> S6f {
+    let mut p = [0.0f32; 21];
+    for i in 0..6 {
+        for j in i..6 {
+            p[SYM[i][j]] = a[i][j] as f32;
+        }
+    }
+    p
+}
+
+/// y = A·x for a packed symmetric A, in f32.
+#[inline(always)]
+pub fn mul_sym(a: &S6f, x: &V6f) -> V6f {
+    let mut y = [0.0f32; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            y[i] += a[SYM[i][j]] * x[j];
+        }
+    }
+    y
+}
+
+/// y = A·x in f32.
+#[inline(always)]
+pub fn mul_vf(a: &M6f, x: &V6f) -> V6f {
+    let mut y = [0.0f32; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            y[i] += a[i][j] * x[j];
+        }
+    }
+    y
 }
 
 /// y = A·x with A stored in f32, accumulated in f64.
@@ -220,5 +281,21 @@ mod tests {
         let mut neg = a;
         neg[0][0] = -1.0;
         assert!(spd_inverse(&neg).is_none());
+    }
+
+    #[test]
+    fn packed_symmetric_product_matches_the_full_one() {
+        let mut a = ZERO6;
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i][j] = 1.0 + (i * j) as f64 + (i + j) as f64 * 0.5;
+            }
+        }
+        let x = [1.0f32, -2.0, 0.5, 3.0, -1.5, 0.25];
+        let y = mul_sym(&pack_sym(&a), &x);
+        let full = mul_vf(&to32(&a), &x);
+        for i in 0..6 {
+            assert!((y[i] - full[i]).abs() < 1e-5 * full[i].abs().max(1.0), "{i}: {} vs {}", y[i], full[i]);
+        }
     }
 }

@@ -28,12 +28,12 @@
 //! operations on each block, in the same order within a subtree).
 #![allow(clippy::needless_range_loop)]
 
-use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 use rayon::prelude::*;
 
 use super::bend_twist::bend_twist_violation;
 use super::block6::{
-    add_block, block, from_blocks, from_blocks4, mul_v32, spd_inverse, to32, to64, M6f, M6, V6, ZERO6,
+    block, from_blocks, from_blocks4, mul, mul_sym, mul_vf, pack_sym, spd_inverse, to32, M6f, S6f, V6f, M6, ZERO6,
 };
 use super::stretch_shear::stretch_shear_violation;
 
@@ -72,45 +72,38 @@ pub struct SolveInput<'a> {
     pub grab: Option<(usize, Vec3, f32)>,
 }
 
-/// Per-element blocks of the elimination.
+/// Per-element blocks of the elimination, f32: what every substep streams.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
-    /// Jacobian blocks: J_self = [[a, s], [0, bj]], J_parent = −[[a, 0], [0, bj]].
-    a: DMat3,
-    s: DMat3,
-    bj: DMat3,
-    /// D_body⁻¹ and (−D_joint)⁻¹, stored in f32 (used by the chord steps and back substitution).
-    dinv_body: M6f,
-    ndinv_joint: M6f,
-    /// K = D_body⁻¹·J_selfᵀ and L = ND⁻¹·J_p (f32): back substitution is
-    /// x_j = −u + L·x_p, x_b = t − K·x_j.
-    k_back: M6f,
-    l_back: M6f,
-    acc: M6,
-    y_body: V6,
-    y_joint: V6,
-    x_body: V6,
-    /// t = D_body⁻¹·y_body and u = ND⁻¹·y_joint of the elimination, reused by the back substitution.
-    t_body: V6,
-    u_joint: V6,
+    /// Jacobian blocks: J_self = [[a, s], [0, bj]], J_parent = −[[a, 0], [0, bj]] with
+    /// a = R_eᵀ/l and s = [e3]×·R_eᵀ; stored as `rt` = R_eᵀ, `inv_l` = 1/l and `bj`.
+    rt: Mat3,
+    bj: Mat3,
+    inv_l: f32,
+    /// D_body⁻¹ and (−D_joint)⁻¹ (computed in f64; symmetric, packed).
+    dinv_body: S6f,
+    ndinv_joint: S6f,
+    /// P = K·L with K = D_body⁻¹·J_selfᵀ and L = ND⁻¹·J_p: back substitution is
+    /// x_b = w − P·x_p.
+    p_back: M6f,
+    y_body: V6f,
+    /// w = t + K·u of the elimination (t = D_body⁻¹·y_body, u = ND⁻¹·y_joint).
+    w_body: V6f,
+    x_body: V6f,
 }
 
 impl Default for Slot {
     fn default() -> Self {
         Slot {
-            a: DMat3::ZERO,
-            s: DMat3::ZERO,
-            bj: DMat3::ZERO,
-            dinv_body: [[0.0; 6]; 6],
-            ndinv_joint: [[0.0; 6]; 6],
-            k_back: [[0.0; 6]; 6],
-            l_back: [[0.0; 6]; 6],
-            acc: ZERO6,
+            rt: Mat3::ZERO,
+            bj: Mat3::ZERO,
+            inv_l: 0.0,
+            dinv_body: [0.0; 21],
+            ndinv_joint: [0.0; 21],
+            p_back: [[0.0; 6]; 6],
             y_body: [0.0; 6],
-            y_joint: [0.0; 6],
+            w_body: [0.0; 6],
             x_body: [0.0; 6],
-            t_body: [0.0; 6],
-            u_joint: [0.0; 6],
         }
     }
 }
@@ -122,6 +115,11 @@ struct Task {
     /// Index (in `elems`) of each element's parent, or `u32::MAX` when it lies outside.
     local_parent: Vec<u32>,
     slots: Vec<Slot>,
+    /// Accumulated Schur complements of the bodies (f64), used by the factorisation only.
+    acc: Vec<M6>,
+    /// What the task's root pushes to its parent in the top (block only at a factorisation).
+    out_acc: M6,
+    out_y: V6f,
 }
 
 /// Scratch of the direct solve, allocated once per tree.
@@ -144,11 +142,13 @@ fn skew(v: DVec3) -> DMat3 {
     DMat3::from_cols(DVec3::new(0.0, v.z, -v.y), DVec3::new(-v.z, 0.0, v.x), DVec3::new(v.y, -v.x, 0.0))
 }
 
-fn v3(v: &V6, k: usize) -> DVec3 {
-    DVec3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2])
+#[inline(always)]
+fn f3(v: &V6f, k: usize) -> Vec3 {
+    Vec3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2])
 }
 
-fn v6(a: DVec3, b: DVec3) -> V6 {
+#[inline(always)]
+fn f6(a: Vec3, b: Vec3) -> V6f {
     [a.x, a.y, a.z, b.x, b.y, b.z]
 }
 
@@ -174,63 +174,93 @@ impl Task {
             })
             .collect();
         let slots = vec![Slot::default(); elems.len()];
-        Task { elems, local_parent, slots }
+        let acc = vec![ZERO6; elems.len()];
+        Task { elems, local_parent, slots, acc, out_acc: ZERO6, out_y: [0.0; 6] }
     }
 
-    /// Factor and forward substitution over this task's elements (tips first).
-    fn eliminate(&mut self, s: &SolveInput<'_>, inv_h2: f64, refactor: bool) {
-        for k in 0..self.slots.len() {
-            if refactor {
-                self.slots[k].acc = ZERO6;
-            }
-            self.slots[k].y_body = [0.0; 6];
+    /// Clears what the children push up (the blocks only at a factorisation).
+    fn clear(&mut self, refactor: bool) {
+        if refactor {
+            self.acc.iter_mut().for_each(|a| *a = ZERO6);
         }
+        self.slots.iter_mut().for_each(|sl| sl.y_body = [0.0; 6]);
+    }
+
+    /// Factor and forward substitution over this task's elements (tips first); what
+    /// leaves the task (its root's push to a parent outside) goes to `out_acc`, `out_y`.
+    fn eliminate(&mut self, s: &SolveInput<'_>, inv_h2: f64, refactor: bool) {
+        self.out_acc = ZERO6;
+        self.out_y = [0.0; 6];
+        let mut push = ZERO6;
         for k in 0..self.elems.len() {
             let e = self.elems[k] as usize;
             let lp = self.local_parent[k];
-            let (push_acc, push_y) = eliminate_one(&mut self.slots[k], e, s, inv_h2, refactor);
+            let blocks = refactor.then_some((&self.acc[k], &mut push));
+            let (pushed, push_y) = eliminate_one(&mut self.slots[k], blocks, e, s, inv_h2);
             if lp != OUTSIDE {
-                push_to_parent(&mut self.slots[lp as usize], push_acc, push_y);
+                let p = lp as usize;
+                if pushed {
+                    add6(&mut self.acc[p], &push);
+                }
+                add6f(&mut self.slots[p].y_body, &push_y);
+            } else if s.parent[e] != GROUND && s.alive[e] {
+                if pushed {
+                    self.out_acc = push;
+                }
+                self.out_y = push_y;
             }
         }
     }
 
     /// Back substitution (root of the task first); `outside` gives x_body of parents in other tasks.
-    fn back(&mut self, s: &SolveInput<'_>, outside: impl Fn(usize) -> V6) {
+    fn back(&mut self, s: &SolveInput<'_>, outside: impl Fn(usize) -> V6f) {
         for k in (0..self.elems.len()).rev() {
             let e = self.elems[k] as usize;
-            let xp = if !s.alive[e] || s.parent[e] == GROUND {
-                None
-            } else if self.local_parent[k] != OUTSIDE {
-                Some(self.slots[self.local_parent[k] as usize].x_body)
+            let sl = &self.slots[k];
+            let xb = if !s.alive[e] || s.parent[e] == GROUND {
+                sl.w_body
             } else {
-                Some(outside(s.parent[e] as usize))
+                let xp = match self.local_parent[k] {
+                    OUTSIDE => outside(s.parent[e] as usize),
+                    lp => self.slots[lp as usize].x_body,
+                };
+                let px = mul_vf(&sl.p_back, &xp);
+                std::array::from_fn(|i| sl.w_body[i] - px[i])
             };
-            back_one(&mut self.slots[k], s.alive[e], xp);
+            self.slots[k].x_body = xb;
         }
     }
 }
 
-/// Adds an eliminated element's Schur complement and right-hand side to its parent's slot.
-#[inline]
-fn push_to_parent(p: &mut Slot, push_acc: Option<M6>, push_y: V6) {
-    if let Some(pa) = push_acc {
-        for i in 0..6 {
-            for j in 0..6 {
-                p.acc[i][j] += pa[i][j];
-            }
-        }
-    }
+#[inline(always)]
+fn add6(a: &mut M6, b: &M6) {
     for i in 0..6 {
-        p.y_body[i] += push_y[i];
+        for j in 0..6 {
+            a[i][j] += b[i][j];
+        }
     }
 }
 
-/// Eliminates body and joint of element `e`; returns what goes to the parent body
-/// (the block only when `refactor`). Without `refactor` the blocks of the last
-/// factorisation are reused and only the right-hand side (the constraint values
-/// at the current positions) is eliminated: a chord-Newton step.
-fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refactor: bool) -> (Option<M6>, V6) {
+#[inline(always)]
+fn add6f(a: &mut V6f, b: &V6f) {
+    for i in 0..6 {
+        a[i] += b[i];
+    }
+}
+
+/// Eliminates body and joint of element `e`. With `refactor` = (the Schur
+/// complements its children pushed, `push`) it factorises and returns whether a
+/// block for the parent body was written to `push`; it always returns the
+/// right-hand side for the parent. Without `refactor` the blocks of the last factorisation are reused
+/// and only the right-hand side (the constraint values at the current positions)
+/// is eliminated: a chord-Newton step.
+fn eliminate_one(
+    sl: &mut Slot,
+    refactor: Option<(&M6, &mut M6)>,
+    e: usize,
+    s: &SolveInput<'_>,
+    inv_h2: f64,
+) -> (bool, V6f) {
     let (b, mut k_grab) = (s.elem_b[e] as usize, 0.0);
     // The grab C = x_b − target is a leaf joint on this body: eliminating it adds
     // I/α̃ to the position block and −C/α̃ to the right-hand side.
@@ -239,15 +269,15 @@ fn eliminate_one(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, refac
             k_grab = 1.0 / (alpha as f64 * inv_h2).max(1e-12);
             let c = (s.x[b] - target).as_dvec3();
             for k in 0..3 {
-                sl.y_body[k] -= c[k] * k_grab;
+                sl.y_body[k] -= (c[k] * k_grab) as f32;
             }
         }
     }
-    if refactor {
-        eliminate_factor(sl, e, s, inv_h2, k_grab)
-    } else {
-        eliminate_chord(sl, e, s)
-    }
+    let pushed = match refactor {
+        Some((acc, push)) => factor(sl, acc, push, e, s, inv_h2, k_grab),
+        None => false,
+    };
+    (pushed, eliminate_rhs(sl, e, s))
 }
 
 /// Constraint values of element e's joint: stretch–shear in the material frame,
@@ -263,62 +293,73 @@ fn joint_values(e: usize, s: &SolveInput<'_>) -> (Vec3, Vec3, Quat) {
     (css, cbt, q_p)
 }
 
-/// Chord step: the blocks of the last factorisation, new constraint values.
+/// Forward substitution of one element with the stored blocks and the current
+/// constraint values: t = D⁻¹·y_b, y_j = −C − J_self·t, u = ND⁻¹·y_j,
+/// w = t + D⁻¹·J_selfᵀ·u; returns J_pᵀ·u for the parent body.
 #[inline(never)]
-fn eliminate_chord(sl: &mut Slot, e: usize, s: &SolveInput<'_>) -> (Option<M6>, V6) {
-    let t = mul_v32(&sl.dinv_body, &sl.y_body);
-    sl.t_body = t;
+fn eliminate_rhs(sl: &mut Slot, e: usize, s: &SolveInput<'_>) -> V6f {
+    let t = mul_sym(&sl.dinv_body, &sl.y_body);
     if !s.alive[e] {
-        return (None, [0.0; 6]);
+        sl.w_body = t;
+        return [0.0; 6];
     }
     let (css, cbt, _) = joint_values(e, s);
-    let (ja, js, jb) = (sl.a, sl.s, sl.bj);
-    let (t1, t2) = (v3(&t, 0), v3(&t, 1));
-    let yj = v6(-css.as_dvec3() - (ja * t1 + js * t2), -cbt.as_dvec3() - jb * t2);
-    sl.y_joint = yj;
-    let u = mul_v32(&sl.ndinv_joint, &yj);
-    sl.u_joint = u;
+    let (rt, bj, inv_l) = (sl.rt, sl.bj, sl.inv_l);
+    let (t1, t2) = (f3(&t, 0), f3(&t, 1));
+    // J_self·t = [a·t1 + s·t2, bj·t2], s·v = e3 × (R_eᵀ·v).
+    let j1 = rt * t1 * inv_l + Vec3::Z.cross(rt * t2);
+    let yj = f6(-css - j1, -cbt - bj * t2);
+    let u = mul_sym(&sl.ndinv_joint, &yj);
+    let (u1, u2) = (f3(&u, 0), f3(&u, 1));
+    // J_selfᵀ·u = [aᵀ·u1, sᵀ·u1 + bjᵀ·u2], sᵀ·v = R_e·(v × e3).
+    let at_u1 = rt.transpose() * u1 * inv_l;
+    let bt_u2 = bj.transpose() * u2;
+    let jtu = f6(at_u1, rt.transpose() * u1.cross(Vec3::Z) + bt_u2);
+    let ku = mul_sym(&sl.dinv_body, &jtu);
+    sl.w_body = std::array::from_fn(|i| t[i] + ku[i]);
     if s.parent[e] == GROUND {
-        return (None, [0.0; 6]);
+        return [0.0; 6];
     }
-    (None, v6(-(ja.transpose() * v3(&u, 0)), -(jb.transpose() * v3(&u, 1))))
+    // J_pᵀ·u with J_p = −diag(a, bj).
+    f6(-at_u1, -bt_u2)
 }
 
-/// Factorisation step: new Jacobians, D⁻¹, ND⁻¹ and the Schur complement for the parent.
+/// Factorisation of one element: new Jacobians, D⁻¹, ND⁻¹, P and the Schur
+/// complement J_pᵀ·ND⁻¹·J_p for the parent, written to `push` (false when there is
+/// none: broken joint or ground). Computed in f64, stored in f32.
 #[inline(never)]
-fn eliminate_factor(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, k_grab: f64) -> (Option<M6>, V6) {
+fn factor(sl: &mut Slot, acc: &M6, push: &mut M6, e: usize, s: &SolveInput<'_>, inv_h2: f64, k_grab: f64) -> bool {
     let b = s.elem_b[e] as usize;
-    let mut d = sl.acc;
+    let mut d = *acc;
     let (m, inertia) = (s.mass[b] as f64, s.inertia[e] as f64);
     for k in 0..3 {
         d[k][k] += m + k_grab;
         d[k + 3][k + 3] += inertia;
     }
-    let dinv64 = spd_inverse(&d).unwrap_or(ZERO6);
-    sl.dinv_body = to32(&dinv64);
-    // t and u from the f32 blocks, as the chord steps and the back substitution use them.
-    let t = mul_v32(&sl.dinv_body, &sl.y_body);
-    sl.t_body = t;
+    let dinv = spd_inverse(&d).unwrap_or(ZERO6);
+    sl.dinv_body = pack_sym(&dinv);
     if !s.alive[e] {
-        return (None, [0.0; 6]);
+        sl.p_back = [[0.0; 6]; 6];
+        return false;
     }
     let pe = s.parent[e];
-    let (css, cbt, q_p) = joint_values(e, s);
     let q_e = s.q[e];
+    let q_p = if pe == GROUND { s.ground_q[e] } else { s.q[pe as usize] };
     let rt = mat3_of(q_e).transpose();
     let l = s.rest_length[e] as f64;
-    sl.a = rt * (1.0 / l);
-    sl.s = skew(DVec3::Z) * rt;
-    sl.bj = darboux_jacobian(q_p, q_e);
-    let (ja, js, jb) = (sl.a, sl.s, sl.bj);
+    let ja = rt * (1.0 / l);
+    let js = skew(DVec3::Z) * rt;
+    let jb = darboux_jacobian(q_p, q_e);
+    sl.rt = rt.as_mat3();
+    sl.bj = jb.as_mat3();
+    sl.inv_l = (1.0 / l) as f32;
     // ND = α̃ + J_self·D⁻¹·J_selfᵀ by blocks, D⁻¹ = [[p, q], [qᵀ, r]].
-    let dinv = &dinv64;
-    let (p, q, r) = (block(dinv, 0, 0), block(dinv, 0, 1), block(dinv, 1, 1));
+    let (p, q, r) = (block(&dinv, 0, 0), block(&dinv, 0, 1), block(&dinv, 1, 1));
     let u = ja * p + js * q.transpose();
     let v = ja * q + js * r;
     let x = jb * r;
     // K = D⁻¹·J_selfᵀ = [[uᵀ, (bj·qᵀ)ᵀ], [vᵀ, xᵀ]].
-    sl.k_back = to32(&from_blocks4(u.transpose(), (jb * q.transpose()).transpose(), v.transpose(), x.transpose()));
+    let k_back = from_blocks4(u.transpose(), (jb * q.transpose()).transpose(), v.transpose(), x.transpose());
     let n11 = u * ja.transpose() + v * js.transpose();
     let n12 = v * jb.transpose();
     let n22 = x * jb.transpose();
@@ -330,52 +371,21 @@ fn eliminate_factor(sl: &mut Slot, e: usize, s: &SolveInput<'_>, inv_h2: f64, k_
         nd[k][k] += alpha[k] as f64 * inv_h2;
     }
     let ndinv = spd_inverse(&nd).unwrap_or(ZERO6);
-    sl.ndinv_joint = to32(&ndinv);
-    // y_j = −C − J_self·D⁻¹·y_b
-    let (t1, t2) = (v3(&t, 0), v3(&t, 1));
-    let jt1 = ja * t1 + js * t2;
-    let jt2 = jb * t2;
-    let c1 = css.as_dvec3();
-    let c2 = cbt.as_dvec3();
-    let yj = v6(-c1 - jt1, -c2 - jt2);
-    sl.y_joint = yj;
-    let uj = mul_v32(&sl.ndinv_joint, &yj);
-    sl.u_joint = uj;
+    sl.ndinv_joint = pack_sym(&ndinv);
     if pe == GROUND {
-        return (None, [0.0; 6]);
+        sl.p_back = [[0.0; 6]; 6];
+        return false;
     }
-    // To the parent body: J_pᵀ·ND⁻¹·J_p and J_pᵀ·ND⁻¹·y_j, J_p = −diag(a, bj).
-    let (m11, m12, m22) = (block(&ndinv, 0, 0), block(&ndinv, 0, 1), block(&ndinv, 1, 1));
     // L = ND⁻¹·J_p = −[[m11·a, m12·bj], [m12ᵀ·a, m22·bj]]; J_pᵀ·ND⁻¹·J_p = J_pᵀ·L (symmetric).
+    let (m11, m12, m22) = (block(&ndinv, 0, 0), block(&ndinv, 0, 1), block(&ndinv, 1, 1));
     let (l11, l12, l22) = (-(m11 * ja), -(m12 * jb), -(m22 * jb));
     let l21 = -(m12.transpose() * ja);
-    sl.l_back = to32(&from_blocks4(l11, l12, l21, l22));
+    sl.p_back = to32(&mul(&k_back, &from_blocks4(l11, l12, l21, l22)));
     let at = ja.transpose();
     let bt = jb.transpose();
     let off = -(at * l12);
-    let acc = from_blocks(-(at * l11), off, -(bt * l22));
-    let push = v6(-(at * v3(&uj, 0)), -(bt * v3(&uj, 1)));
-    (Some(acc), push)
-}
-
-/// Back substitution of one element given its parent's x_body (None at the ground or when broken).
-fn back_one(sl: &mut Slot, alive: bool, x_parent: Option<V6>) {
-    let mut xb = sl.t_body;
-    if alive {
-        // x_j = ND⁻¹·(−y_j + J_p·x_p) = −u + L·x_p; x_b = D⁻¹·(y_b − J_selfᵀ·x_j) = t − K·x_j.
-        let mut xj = sl.u_joint.map(|v| -v);
-        if let Some(xp) = x_parent {
-            let lx = mul_v32(&sl.l_back, &xp);
-            for k in 0..6 {
-                xj[k] += lx[k];
-            }
-        }
-        let kx = mul_v32(&sl.k_back, &xj);
-        for k in 0..6 {
-            xb[k] -= kx[k];
-        }
-    }
-    sl.x_body = xb;
+    *push = from_blocks(-(at * l11), off, -(bt * l22));
+    true
 }
 
 impl DirectSolver {
@@ -455,14 +465,12 @@ impl DirectSolver {
     /// Jacobians, masses and compliances) and only the constraint values are new.
     pub fn solve(&mut self, s: SolveInput<'_>, inv_h2: f32, refactor: bool) {
         let inv_h2 = inv_h2 as f64;
-        self.tasks.par_iter_mut().with_min_len(4).for_each(|t| t.eliminate(&s, inv_h2, refactor));
-        // The top: its slots first receive what the task roots push up.
-        for k in 0..self.top.slots.len() {
-            if refactor {
-                self.top.slots[k].acc = ZERO6;
-            }
-            self.top.slots[k].y_body = [0.0; 6];
-        }
+        self.tasks.par_iter_mut().with_min_len(4).for_each(|t| {
+            t.clear(refactor);
+            t.eliminate(&s, inv_h2, refactor);
+        });
+        // The top: its bodies first receive what the task roots push up.
+        self.top.clear(refactor);
         for t in &self.tasks {
             // The task's root is its last element.
             let Some(&root) = t.elems.last() else { continue };
@@ -470,35 +478,14 @@ impl DirectSolver {
             if s.parent[root] == GROUND || !s.alive[root] {
                 continue;
             }
-            let sl = &t.slots[t.slots.len() - 1];
-            let nd = to64(&sl.ndinv_joint);
-            let (m11, m12, m22) = (block(&nd, 0, 0), block(&nd, 0, 1), block(&nd, 1, 1));
-            let (at, bt) = (sl.a.transpose(), sl.bj.transpose());
-            let u = sl.u_joint;
-            let push = v6(-(at * v3(&u, 0)), -(bt * v3(&u, 1)));
             let k = self.where_[s.parent[root] as usize].1 as usize;
-            let p = &mut self.top.slots[k];
             if refactor {
-                add_block(&mut p.acc, 0, 0, at * m11 * sl.a);
-                let off = at * m12 * sl.bj;
-                add_block(&mut p.acc, 0, 1, off);
-                add_block(&mut p.acc, 1, 0, off.transpose());
-                add_block(&mut p.acc, 1, 1, bt * m22 * sl.bj);
+                add6(&mut self.top.acc[k], &t.out_acc);
             }
-            for i in 0..6 {
-                p.y_body[i] += push[i];
-            }
+            add6f(&mut self.top.slots[k].y_body, &t.out_y);
         }
-        let top = &mut self.top;
-        for k in 0..top.elems.len() {
-            let e = top.elems[k] as usize;
-            let lp = top.local_parent[k];
-            let (push_acc, push_y) = eliminate_one(&mut top.slots[k], e, &s, inv_h2, refactor);
-            if lp != OUTSIDE {
-                push_to_parent(&mut top.slots[lp as usize], push_acc, push_y);
-            }
-        }
-        top.back(&s, |_| [0.0; 6]);
+        self.top.eliminate(&s, inv_h2, refactor);
+        self.top.back(&s, |_| [0.0; 6]);
         let top = &self.top;
         let where_ = &self.where_;
         self.tasks.par_iter_mut().with_min_len(4).for_each(|t| {
@@ -509,8 +496,8 @@ impl DirectSolver {
         let this = &*self;
         x[1..].par_iter_mut().zip(q.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(e, (xb, qe))| {
             let d = this.slot(e).x_body;
-            *xb += Vec3::new(d[0] as f32, d[1] as f32, d[2] as f32);
-            let w = Quat::from_xyzw(d[3] as f32, d[4] as f32, d[5] as f32, 0.0);
+            *xb += Vec3::new(d[0], d[1], d[2]);
+            let w = Quat::from_xyzw(d[3], d[4], d[5], 0.0);
             *qe = (*qe + w * *qe * 0.5).normalize();
         });
     }
