@@ -50,8 +50,9 @@ pub fn visit_sources(v: &mut dyn StateVisitor, p: &str, s: &mut SurfaceSources) 
 /// compliances, joints (alive, broken list) and the user's grab.
 ///
 /// Not walked: `x_old`/`q_old` (set from `x`/`q` at the start of every
-/// substep), the direct solver's factorisation (refactored on the first
-/// substep of every frame) and the contact pairs (found again every frame).
+/// substep), the direct solver's factorisation itself (rebuilt from the walked
+/// `fact_*` inputs before the next frame) and the contact pairs (found again
+/// every frame).
 pub fn visit_rods(v: &mut dyn StateVisitor, p: &str, r: &mut RodState) {
     let n = |s: &str| format!("{p}.{s}");
     visit_vec3s(v, &n("x"), &mut r.x);
@@ -81,6 +82,14 @@ pub fn visit_rods(v: &mut dyn StateVisitor, p: &str, r: &mut RodState) {
     visit_f32_pairs(v, &n("bt_alpha"), &mut r.bt_alpha);
     v.vec_u32(&n("broken"), &mut r.broken);
     visit_grab(v, &n("grab"), &mut r.grab);
+    // What the direct solve's factorisation was built from (it is kept across calm
+    // frames): a restored world rebuilds the same one.
+    visit_quats(v, &n("fact_q"), &mut r.fact_q);
+    v.f32s(&n("fact_radius"), &mut r.fact_radius);
+    v.f32s(&n("fact_mass"), &mut r.fact_mass);
+    let mut meta = r.factorisation_meta();
+    v.u32s(&n("fact_meta"), &mut meta);
+    r.set_factorisation_meta(meta);
 }
 
 /// The grab as `[present, particle]` plus `[target xyz, compliance]`.

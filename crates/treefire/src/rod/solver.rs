@@ -155,18 +155,23 @@ pub struct RodState {
     /// While calm (no grab, no contacts, nothing falling), a frame reuses the last
     /// factorisation unless an element turned more than this (rad) since then, the
     /// burnt radii or masses changed by more than [`REFACTOR_RADIUS_FRACTION`] /
-    /// [`REFACTOR_MASS_FRACTION`], or a joint broke. 0 refactorises every frame.
+    /// [`REFACTOR_MASS_FRACTION`], or a joint broke. 0 (or less, or NaN) refactorises every frame.
     pub refactor_angle: f32,
     /// Factorisations of the direct solve so far (for benchmarks).
     pub factorisations: u64,
-    /// Orientations, radii and masses the current factorisation was built from.
-    fact_q: Vec<Quat>,
-    fact_radius: Vec<f32>,
-    fact_mass: Vec<f32>,
+    /// Orientations, radii and masses the current factorisation was built from
+    /// (checkpointed, so a restored world rebuilds the same factorisation).
+    pub(crate) fact_q: Vec<Quat>,
+    pub(crate) fact_radius: Vec<f32>,
+    pub(crate) fact_mass: Vec<f32>,
     /// Broken joints when factorised.
     fact_broken: usize,
     /// The factorisation must be rebuilt at the next frame.
     fact_stale: bool,
+    /// 1/h² of the factorisation's substep.
+    fact_inv_h2: f32,
+    /// Rebuild the factorisation from `fact_*` before the next frame (after a checkpoint restore).
+    fact_rebuild: bool,
     solver: DirectSolver,
 }
 
@@ -237,6 +242,8 @@ impl RodState {
             fact_mass: vec![0.0; ne],
             fact_broken: 0,
             fact_stale: true,
+            fact_inv_h2: 0.0,
+            fact_rebuild: false,
             solver: DirectSolver::new(&parent_for_solver),
         };
         s.update_mechanics();
@@ -357,6 +364,9 @@ impl RodState {
         if dt.is_nan() || dt <= 0.0 || self.element_count() == 0 {
             return;
         }
+        if self.fact_rebuild {
+            self.rebuild_factorisation();
+        }
         if !self.broken.is_empty() {
             // Anything within one frame's fall of touching (at ≤ 10 m/s, plus a radius).
             let margin = 10.0 * dt;
@@ -371,7 +381,8 @@ impl RodState {
         let h = dt / substeps as f32;
         let every = self.refactor_interval.max(1);
         // A factorisation built while interacting (it holds the grab) is not reused once calm.
-        let must = !calm || self.fact_stale || self.broken.len() != self.fact_broken || self.refactor_angle <= 0.0;
+        let every_frame = self.refactor_angle.is_nan() || self.refactor_angle <= 0.0;
+        let must = !calm || self.fact_stale || self.broken.len() != self.fact_broken || every_frame;
         for k in 0..substeps {
             let refactor = match k {
                 0 if !must => Refactor::IfTurned,
@@ -381,6 +392,58 @@ impl RodState {
             self.substep(h, gravity, refactor);
         }
         self.fact_stale = !calm;
+    }
+
+    /// [broken joints, stale, 1/h² bits] of the factorisation, for checkpoints.
+    pub(crate) fn factorisation_meta(&self) -> [u32; 3] {
+        [self.fact_broken as u32, self.fact_stale as u32, self.fact_inv_h2.to_bits()]
+    }
+
+    /// Sets what [`RodState::factorisation_meta`] returned (with `fact_q`, `fact_radius`,
+    /// `fact_mass` already restored); the factorisation is rebuilt before the next frame.
+    pub(crate) fn set_factorisation_meta(&mut self, meta: [u32; 3]) {
+        self.fact_broken = meta[0] as usize;
+        self.fact_stale = meta[1] != 0;
+        self.fact_inv_h2 = f32::from_bits(meta[2]);
+        self.fact_rebuild = !self.fact_stale;
+    }
+
+    /// Rebuilds the factorisation of the direct solve exactly as it was made: from the
+    /// orientations, radii and masses of `fact_*` (the state itself is not changed).
+    fn rebuild_factorisation(&mut self) {
+        self.fact_rebuild = false;
+        if self.fact_stale || self.fact_broken != self.broken.len() || self.fact_q.len() != self.q.len() {
+            self.fact_stale = true;
+            return;
+        }
+        let (radius, mass) = (self.elem_radius.clone(), self.elem_mass.clone());
+        self.elem_radius.copy_from_slice(&self.fact_radius);
+        self.elem_mass.copy_from_slice(&self.fact_mass);
+        self.recompute_mechanics();
+        let (mut x, mut q) = (self.x.clone(), self.fact_q.clone());
+        self.solver.solve(
+            SolveInput {
+                x: &mut x,
+                q: &mut q,
+                mass: &self.mass,
+                inertia: &self.inertia,
+                elem_a: &self.elem_a,
+                elem_b: &self.elem_b,
+                rest_length: &self.rest_length,
+                parent: &self.parent,
+                ground_q: &self.rest_q,
+                alive: &self.joint_alive,
+                darboux: &self.joint_darboux,
+                ss_alpha: &self.ss_alpha,
+                bt_alpha: &self.bt_alpha,
+                grab: None,
+            },
+            self.fact_inv_h2,
+            true,
+        );
+        self.elem_radius = radius;
+        self.elem_mass = mass;
+        self.recompute_mechanics();
     }
 
     /// True when some element turned more than `refactor_angle` since the last factorisation.
@@ -403,6 +466,7 @@ impl RodState {
             self.fact_radius.copy_from_slice(&self.elem_radius);
             self.fact_mass.copy_from_slice(&self.elem_mass);
             self.fact_broken = self.broken.len();
+            self.fact_inv_h2 = inv_h2;
         }
         self.solver.solve(
             SolveInput {
