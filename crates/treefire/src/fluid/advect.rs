@@ -24,6 +24,7 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, lerp8a, min_max8, Stencil};
+use super::simd::{correct_row, hat_row};
 use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -432,6 +433,34 @@ fn face_rows<const A: usize>(td: Dims, j: usize, k: usize) -> (usize, usize) {
     }
 }
 
+/// Points per chunk of a face row whose coordinates are staged for the row kernels.
+const CHUNK: usize = 64;
+
+/// Grid coordinates of faces `i0..i0 + n` of face row (j, k), moved by
+/// `sign ×` the face displacement, into `g` (x, y, z).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn face_points<const A: usize>(
+    lo: &[Vec3A],
+    hi: &[Vec3A],
+    i0: usize,
+    j: usize,
+    k: usize,
+    sign: f32,
+    g: &mut [[f32; CHUNK]; 3],
+    n: usize,
+) {
+    for p in 0..n {
+        let i = i0 + p;
+        let v = Vec3A::new(i as f32, j as f32, k as f32);
+        let d = face_disp::<A>(lo, hi, i);
+        let q = if sign < 0.0 { v - d } else { v + d };
+        g[0][p] = q.x;
+        g[1][p] = q.y;
+        g[2][p] = q.z;
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn advect_faces<const A: usize>(
     td: Dims,
@@ -449,33 +478,34 @@ fn advect_faces<const A: usize>(
     let st = Stencil::new(d);
     let (bounds, hat) = (&mut bounds[..n], &mut hat[..n]);
     bounds.par_chunks_mut(sl).zip(hat.par_chunks_mut(sl)).enumerate().for_each(|(k, (bs, hs))| {
+        let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&back[lo..lo + td.nx], &back[hi..hi + td.nx]);
             let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
-            for i in 0..d.nx {
-                let g = Vec3A::new(i as f32, j as f32, k as f32) - face_disp::<A>(lo, hi, i);
-                let (q, t) = st.clamped_cell(g);
-                let c = st.gather(a, q);
-                let (lo, hi) = min_max8(&c);
-                bs[i] = [lo, hi];
-                hs[i] = lerp8a(&c, t);
+            for i0 in (0..d.nx).step_by(CHUNK) {
+                let m = CHUNK.min(d.nx - i0);
+                face_points::<A>(lo, hi, i0, j, k, -1.0, &mut g, m);
+                let r = i0..i0 + m;
+                hat_row(&st, a, &g[0][..m], &g[1][..m], &g[2][..m], &mut hs[r.clone()], &mut bs[r]);
             }
         }
     });
     let (bounds, hat) = (&*bounds, &*hat);
     a_out[..n].par_chunks_mut(sl).enumerate().for_each(|(k, out)| {
+        let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&fwd[lo..lo + td.nx], &fwd[hi..hi + td.nx]);
             let r0 = k * sl + j * d.nx;
             let (out, a, hr, br) =
                 (&mut out[j * d.nx..(j + 1) * d.nx], &a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
-            for i in 0..d.nx {
-                let g = Vec3A::new(i as f32, j as f32, k as f32) + face_disp::<A>(lo, hi, i);
-                let (q, t) = st.clamped_cell(g);
-                let [l, h] = br[i];
-                out[i] = selle_limit(a[i], hr[i], lerp8a(&st.gather(hat, q), t), l, h);
+            for i0 in (0..d.nx).step_by(CHUNK) {
+                let m = CHUNK.min(d.nx - i0);
+                face_points::<A>(lo, hi, i0, j, k, 1.0, &mut g, m);
+                let r = i0..i0 + m;
+                let (gx, gy, gz) = (&g[0][..m], &g[1][..m], &g[2][..m]);
+                correct_row(&st, hat, gx, gy, gz, &a[r.clone()], &hr[r.clone()], &br[r.clone()], &mut out[r]);
             }
         }
     });

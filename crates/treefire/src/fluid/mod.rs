@@ -16,6 +16,7 @@ pub mod grid;
 pub mod multigrid;
 pub mod projection;
 pub mod sample;
+pub mod simd;
 pub mod solver;
 pub mod splat;
 pub mod stencil;

@@ -195,6 +195,17 @@ impl Stencil {
         self.d
     }
 
+    /// Largest coordinate and largest base index per axis, and the dims (for
+    /// the SIMD kernels of `simd`, which repeat [`Self::clamped_cell`]).
+    pub(crate) fn geometry(&self) -> ([f32; 3], [usize; 3], Dims) {
+        (self.hi.to_array(), self.bmax, self.d)
+    }
+
+    /// Flat offsets of the eight corners (x fastest).
+    pub(crate) fn offsets(&self) -> [usize; 8] {
+        self.off
+    }
+
     /// Clamped sampling (∂/∂n = 0 outside): base flat index and fractions of
     /// the cell around grid coordinate `g`, which is first clamped into the
     /// array (NaN reads sample 0). The fraction is 1 on the last sample, so no
