@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, lerp8a, min_max8, Stencil};
-use super::simd::{correct_row, hat_row};
+use super::simd::{correct_row, hat_row, pair_correct8, pair_hat8, LANES};
 use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -236,6 +236,21 @@ fn need_rows(lay: &Layout, tv: &TraceVelocity, tiles: Dims, active: &[u8], need:
     }
 }
 
+/// Grid coordinates of the [`LANES`] field samples `i0..` of row (j, k),
+/// moved by `sign ×` the interpolated displacement of the blended `row`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // p indexes three coordinate arrays
+fn seg_points(rl: &RowLerp, row: &[Vec3A], i0: usize, j: usize, k: usize, sign: f32) -> [[f32; LANES]; 3] {
+    let mut g = [[0.0; LANES]; 3];
+    for p in 0..LANES {
+        let i = i0 + p;
+        let v = Vec3A::new(i as f32, j as f32, k as f32);
+        let q = if sign < 0.0 { v - rl.at(row, i) } else { v + rl.at(row, i) };
+        (g[0][p], g[1][p], g[2][p]) = (q.x, q.y, q.z);
+    }
+    g
+}
+
 /// Grid coordinates (j, k) of row (j, k) of `lay` on the trace grid.
 #[inline(always)]
 fn trace_yz(lay: &Layout, tv: &TraceVelocity, j: usize, k: usize) -> (f32, f32) {
@@ -320,6 +335,14 @@ fn advect_pair_impl<const Z: bool>(
                         blend_row(back, td, gy, gz, scale, row);
                         blended = true;
                     }
+                    if Z && i1 - i0 == LANES {
+                        let g = seg_points(&rl, row, i0, j, k, -1.0);
+                        let r = r0 + i0..r0 + i1;
+                        let (x, y) = (&mut bas[r.clone()], &mut bbs[r.clone()]);
+                        if pair_hat8(&st, a, b, &g, &mut has[r.clone()], &mut hbs[r], x, y) {
+                            continue;
+                        }
+                    }
                     for i in i0..i1 {
                         let g = Vec3A::new(i as f32, j as f32, k as f32) - rl.at(row, i);
                         let (ca, cb, t) = corners_pair::<Z>(&st, a, b, g);
@@ -359,6 +382,27 @@ fn advect_pair_impl<const Z: bool>(
                         ao[r0 + i0..r0 + i1].fill(0.0);
                         bo[r0 + i0..r0 + i1].fill(0.0);
                         continue;
+                    }
+                    if Z && i1 - i0 == LANES {
+                        let q = k * sl + r0 + i0..k * sl + r0 + i1;
+                        let (bqa, bqb) = (&ba[q.clone()], &bb[q.clone()]);
+                        if bqa.iter().zip(bqb).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
+                            for p in 0..LANES {
+                                (ao[r0 + i0 + p], bo[r0 + i0 + p]) = (bqa[p][0], bqb[p][0]);
+                            }
+                            continue;
+                        }
+                        if !blended {
+                            let (gy, gz) = trace_yz(&lay, &tv, j, k);
+                            blend_row(fwd, td, gy, gz, scale, row);
+                            blended = true;
+                        }
+                        let g = seg_points(&rl, row, i0, j, k, 1.0);
+                        let (oa, ob) = (&mut ao[r0 + i0..r0 + i1], &mut bo[r0 + i0..r0 + i1]);
+                        let (n2, h2) = ([&a[q.clone()], &b[q.clone()]], [&ha[q.clone()], &hb[q]]);
+                        if pair_correct8(&st, ha, hb, &g, n2, h2, [bqa, bqb], [oa, ob]) {
+                            continue;
+                        }
                     }
                     for i in i0..i1 {
                         let q = k * sl + r0 + i;
@@ -439,7 +483,7 @@ const CHUNK: usize = 64;
 /// Grid coordinates of faces `i0..i0 + n` of face row (j, k), moved by
 /// `sign ×` the face displacement, into `g` (x, y, z).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)] // p indexes three coordinate arrays
 fn face_points<const A: usize>(
     lo: &[Vec3A],
     hi: &[Vec3A],

@@ -12,6 +12,7 @@
 //! the stencil describes, x, y and z) of equal length; rows of any length are
 //! accepted (the last < 8 points take the scalar path).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use super::advect::selle_limit;
@@ -21,13 +22,24 @@ use glam::Vec3A;
 /// Points per SIMD group.
 pub(crate) const LANES: usize = 8;
 
-/// Whether the AVX2 kernels run (CPU support, and not disabled by `TREEFIRE_NO_SIMD`).
+/// Set by [`force_scalar`].
+static FORCE_SCALAR: AtomicBool = AtomicBool::new(false);
+
+/// Forces the scalar path process-wide (`true`) or returns to automatic
+/// selection (`false`); for tests and benchmarks that compare both paths.
+pub fn force_scalar(on: bool) {
+    FORCE_SCALAR.store(on, Ordering::Relaxed);
+}
+
+/// Whether the AVX2 kernels run (CPU support, not disabled by
+/// `TREEFIRE_NO_SIMD` or [`force_scalar`]).
 pub fn simd_enabled() -> bool {
     static ON: OnceLock<bool> = OnceLock::new();
-    *ON.get_or_init(|| {
-        let off = std::env::var_os("TREEFIRE_NO_SIMD").is_some_and(|v| !v.is_empty() && v != "0");
-        !off && cpu_has_avx2()
-    })
+    !FORCE_SCALAR.load(Ordering::Relaxed)
+        && *ON.get_or_init(|| {
+            let off = std::env::var_os("TREEFIRE_NO_SIMD").is_some_and(|v| !v.is_empty() && v != "0");
+            !off && cpu_has_avx2()
+        })
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -111,6 +123,72 @@ pub(crate) fn correct_row(
         let [lo, hi] = bounds[p];
         out[p] = selle_limit(phi_n[p], hat[p], lerp8a(&st.gather(hat_f, q), t), lo, hi);
     }
+}
+
+/// Pass 1 of the fused zero-ghost T/S advection on one group of [`LANES`]
+/// points (`g[axis][lane]`): φ̂ of `a` and `b` and their limiter bounds, when
+/// every point's cell lies inside the array. Returns false (nothing written)
+/// when SIMD is off or some cell touches a ghost sample: the caller then takes
+/// the scalar path for the group.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_hat8(
+    st: &Stencil,
+    a: &[f32],
+    b: &[f32],
+    g: &[[f32; LANES]; 3],
+    ha: &mut [f32],
+    hb: &mut [f32],
+    ba: &mut [[f32; 2]],
+    bb: &mut [[f32; 2]],
+) -> bool {
+    assert!(ha.len() >= LANES && hb.len() >= LANES && ba.len() >= LANES && bb.len() >= LANES);
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, a.len().min(b.len())) {
+        // SAFETY: AVX2 present; lengths checked above; `a`, `b` cover the array.
+        return unsafe { avx2::pair_hat8(st, a, b, g, ha, hb, ba, bb) };
+    }
+    false
+}
+
+/// Pass 2 of the fused zero-ghost T/S advection on one group of [`LANES`]
+/// points: samples φ̂ (`hat_a`, `hat_b`, whole arrays) at the heads `g` and
+/// writes the Selle-limited results; lanes whose two limiter ranges are single
+/// values get those values (as the scalar pass). Returns false (nothing
+/// written) when SIMD is off or some head cell touches a ghost sample.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_correct8(
+    st: &Stencil,
+    hat_a: &[f32],
+    hat_b: &[f32],
+    g: &[[f32; LANES]; 3],
+    n: [&[f32]; 2],
+    h: [&[f32]; 2],
+    bnd: [&[[f32; 2]]; 2],
+    out: [&mut [f32]; 2],
+) -> bool {
+    assert!(n.iter().chain(&h).all(|s| s.len() >= LANES) && bnd.iter().all(|s| s.len() >= LANES));
+    assert!(out.iter().all(|s| s.len() >= LANES));
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, hat_a.len().min(hat_b.len())) {
+        // SAFETY: as in `pair_hat8`.
+        return unsafe { avx2::pair_correct8(st, hat_a, hat_b, g, n, h, bnd, out) };
+    }
+    false
+}
+
+/// `s ×` the clamped trilinear sample of the cell-centred velocity `vel` (the
+/// array of `st`) at [`LANES`] points `g`, into `out[..LANES]` (the RK2
+/// displacements of `trace`; the unused fourth lane is written as 0). Returns
+/// false (nothing written) when SIMD is off.
+pub(crate) fn sample_vel8(st: &Stencil, vel: &[Vec3A], g: &[[f32; LANES]; 3], s: f32, out: &mut [Vec3A]) -> bool {
+    assert!(out.len() >= LANES);
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && vel.len() < i32::MAX as usize / 8 && st.dims().len() <= vel.len() {
+        // SAFETY: AVX2 present; `vel` covers the array and 4·index fits i32.
+        unsafe { avx2::sample_vel8(st, vel, g, s, out) };
+        return true;
+    }
+    false
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -239,6 +317,177 @@ mod avx2 {
             }
         }
     }
+
+    /// Zero-ghost cells of eight points: base indices and fractions when every
+    /// cell is inside (as `Stencil::inner_cell`), `None` otherwise.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn inner_cells(st: &Stencil, g: &[[f32; LANES]; 3]) -> Option<(__m256i, [__m256; 3])> {
+        let (hi, _, d) = st.geometry();
+        let n = [d.nx, d.ny, d.nz];
+        let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
+        let mut t = [zero; 3];
+        let mut b = [_mm256_setzero_si256(); 3];
+        let mut ok = _mm256_set1_epi32(-1);
+        for a in 0..3 {
+            // SAFETY: g[a] holds LANES floats.
+            let ga = unsafe { _mm256_loadu_ps(g[a].as_ptr()) };
+            let g1 = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(ga, one), zero), _mm256_set1_ps(hi[a] + 2.0));
+            let bi = _mm256_sub_epi32(_mm256_cvttps_epi32(g1), _mm256_set1_epi32(1));
+            // 0 ≤ b ≤ n − 2 (b ≥ −1 after the clamp).
+            let inside = _mm256_and_si256(
+                _mm256_cmpgt_epi32(bi, _mm256_set1_epi32(-1)),
+                _mm256_cmpgt_epi32(_mm256_set1_epi32(n[a] as i32 - 1), bi),
+            );
+            ok = _mm256_and_si256(ok, inside);
+            t[a] = _mm256_sub_ps(ga, _mm256_cvtepi32_ps(bi));
+            b[a] = bi;
+        }
+        if _mm256_movemask_ps(_mm256_castsi256_ps(ok)) != 0xff {
+            return None;
+        }
+        let (nx, ny) = (_mm256_set1_epi32(d.nx as i32), _mm256_set1_epi32(d.ny as i32));
+        let q = _mm256_add_epi32(b[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(b[1], _mm256_mullo_epi32(ny, b[2]))));
+        Some((q, t))
+    }
+
+    /// Stores eight [lo, hi] pairs.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn store_pairs(out: &mut [[f32; 2]], lo: __m256, hi: __m256) {
+        let (a, b) = (_mm256_unpacklo_ps(lo, hi), _mm256_unpackhi_ps(lo, hi));
+        let p = out.as_mut_ptr() as *mut f32;
+        // SAFETY (caller): out holds ≥ 8 pairs.
+        unsafe {
+            _mm256_storeu_ps(p, _mm256_permute2f128_ps::<0x20>(a, b));
+            _mm256_storeu_ps(p.add(LANES), _mm256_permute2f128_ps::<0x31>(a, b));
+        }
+    }
+
+    /// Loads eight [lo, hi] pairs as (lo, hi).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn load_pairs(b: &[[f32; 2]]) -> (__m256, __m256) {
+        let bp = b.as_ptr() as *const f32;
+        // SAFETY (caller): b holds ≥ 8 pairs.
+        let (b0, b1) = unsafe { (_mm256_loadu_ps(bp), _mm256_loadu_ps(bp.add(LANES))) };
+        let (a, b) = (_mm256_permute2f128_ps::<0x20>(b0, b1), _mm256_permute2f128_ps::<0x31>(b0, b1));
+        (_mm256_shuffle_ps::<0b10_00_10_00>(a, b), _mm256_shuffle_ps::<0b11_01_11_01>(a, b))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn min_max(c: &[__m256; 8]) -> (__m256, __m256) {
+        let (mut lo, mut hi) = (c[0], c[0]);
+        for v in &c[1..] {
+            lo = _mm256_min_ps(lo, *v);
+            hi = _mm256_max_ps(hi, *v);
+        }
+        (lo, hi)
+    }
+
+    /// Selle limiter of eight values (as `advect::selle_limit`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn selle(n: __m256, h: __m256, tilde: __m256, lo: __m256, hi: __m256) -> __m256 {
+        let mc = _mm256_add_ps(h, _mm256_mul_ps(_mm256_set1_ps(0.5), _mm256_sub_ps(n, tilde)));
+        let bad = _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(mc, lo), _mm256_cmp_ps::<_CMP_GT_OQ>(mc, hi));
+        let v = _mm256_blendv_ps(mc, h, bad);
+        _mm256_min_ps(_mm256_max_ps(v, lo), hi)
+    }
+
+    /// See `super::pair_hat8`.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn pair_hat8(
+        st: &Stencil,
+        a: &[f32],
+        b: &[f32],
+        g: &[[f32; LANES]; 3],
+        ha: &mut [f32],
+        hb: &mut [f32],
+        ba: &mut [[f32; 2]],
+        bb: &mut [[f32; 2]],
+    ) -> bool {
+        let Some((q, t)) = inner_cells(st, g) else { return false };
+        // SAFETY: every cell is inside the array (inner_cells); output lengths checked by the caller.
+        unsafe {
+            let (ca, cb) = (gather(st, a, q), gather(st, b, q));
+            let ((alo, ahi), (blo, bhi)) = (min_max(&ca), min_max(&cb));
+            store_pairs(ba, alo, ahi);
+            store_pairs(bb, blo, bhi);
+            _mm256_storeu_ps(ha.as_mut_ptr(), lerp8(&ca, &t));
+            _mm256_storeu_ps(hb.as_mut_ptr(), lerp8(&cb, &t));
+        }
+        true
+    }
+
+    /// See `super::pair_correct8`.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn pair_correct8(
+        st: &Stencil,
+        hat_a: &[f32],
+        hat_b: &[f32],
+        g: &[[f32; LANES]; 3],
+        n: [&[f32]; 2],
+        h: [&[f32]; 2],
+        bnd: [&[[f32; 2]]; 2],
+        out: [&mut [f32]; 2],
+    ) -> bool {
+        let Some((q, t)) = inner_cells(st, g) else { return false };
+        // SAFETY: as in `pair_hat8`.
+        unsafe {
+            let ((alo, ahi), (blo, bhi)) = (load_pairs(bnd[0]), load_pairs(bnd[1]));
+            let quiet = _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(alo, ahi), _mm256_cmp_ps::<_CMP_EQ_OQ>(blo, bhi));
+            let ta = lerp8(&gather(st, hat_a, q), &t);
+            let tb = lerp8(&gather(st, hat_b, q), &t);
+            let va = selle(load(n[0], 0), load(h[0], 0), ta, alo, ahi);
+            let vb = selle(load(n[1], 0), load(h[1], 0), tb, blo, bhi);
+            let [oa, ob] = out;
+            _mm256_storeu_ps(oa.as_mut_ptr(), _mm256_blendv_ps(va, alo, quiet));
+            _mm256_storeu_ps(ob.as_mut_ptr(), _mm256_blendv_ps(vb, blo, quiet));
+        }
+        true
+    }
+
+    /// See `super::sample_vel8`.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn sample_vel8(
+        st: &Stencil,
+        vel: &[glam::Vec3A],
+        g: &[[f32; LANES]; 3],
+        s: f32,
+        out: &mut [glam::Vec3A],
+    ) {
+        // SAFETY: g[a] holds LANES floats; out ≥ LANES values (caller); the
+        // clamped cells index `vel` (4 floats per value, 16-byte stride).
+        unsafe {
+            let (gx, gy, gz) =
+                (_mm256_loadu_ps(g[0].as_ptr()), _mm256_loadu_ps(g[1].as_ptr()), _mm256_loadu_ps(g[2].as_ptr()));
+            let (q, t) = cells(st, gx, gy, gz);
+            let q4 = _mm256_slli_epi32::<2>(q);
+            let p = vel.as_ptr() as *const f32;
+            let off = st.offsets();
+            let sv = _mm256_set1_ps(s);
+            let comp = |c: usize| {
+                let corners = off.map(|o| _mm256_i32gather_ps::<4>(p.add(4 * o + c), q4));
+                _mm256_mul_ps(sv, lerp8(&corners, &t))
+            };
+            let (x, y, z, w) = (comp(0), comp(1), comp(2), _mm256_setzero_ps());
+            let (t0, t1) = (_mm256_unpacklo_ps(x, y), _mm256_unpackhi_ps(x, y));
+            let (t2, t3) = (_mm256_unpacklo_ps(z, w), _mm256_unpackhi_ps(z, w));
+            let r0 = _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2);
+            let r1 = _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2);
+            let r2 = _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3);
+            let r3 = _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3);
+            let o = out.as_mut_ptr() as *mut f32;
+            _mm256_storeu_ps(o, _mm256_permute2f128_ps::<0x20>(r0, r1));
+            _mm256_storeu_ps(o.add(8), _mm256_permute2f128_ps::<0x20>(r2, r3));
+            _mm256_storeu_ps(o.add(16), _mm256_permute2f128_ps::<0x31>(r0, r1));
+            _mm256_storeu_ps(o.add(24), _mm256_permute2f128_ps::<0x31>(r2, r3));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -279,6 +528,21 @@ mod tests {
             let (q, t) = st.clamped_cell(g);
             let o = selle_limit(phi_n[p], h, lerp8a(&st.gather(&hat_f, q), t), b[0], b[1]);
             assert_eq!(o.to_bits(), out[p].to_bits(), "corrected {p}");
+        }
+        // RK2 displacement gathers of a Vec3A array.
+        let vel: Vec<Vec3A> =
+            (0..d.len()).map(|_| Vec3A::new(rng(&mut seed), rng(&mut seed), rng(&mut seed))).collect();
+        let mut g8 = [[0.0; LANES]; 3];
+        for p in 0..LANES {
+            (g8[0][p], g8[1][p], g8[2][p]) = (gx[p], gy[p], gz[p]);
+        }
+        let mut got = [Vec3A::ZERO; LANES];
+        if sample_vel8(&st, &vel, &g8, 0.7, &mut got) {
+            for (p, v) in got.iter().enumerate() {
+                let (q, t) = st.clamped_cell(Vec3A::new(gx[p], gy[p], gz[p]));
+                let want = 0.7 * crate::fluid::sample::lerp8v(&st.gather(&vel, q), t);
+                assert_eq!(want.to_array().map(f32::to_bits), v.to_array().map(f32::to_bits), "velocity {p}");
+            }
         }
         println!("SIMD path: {}", simd_enabled());
     }

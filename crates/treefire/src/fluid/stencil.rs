@@ -51,15 +51,54 @@ pub fn row_apply(out: &mut [f32], r: [&[f32]; 5], rhs: &[f32], op: impl Fn(f32, 
     }
 }
 
-/// out = op(Σ neighbours of f, f, rhs) over the whole grid, z-slabs in parallel.
+/// out = op(Σ neighbours of f, f, rhs) over the whole grid, z-slabs in
+/// parallel; with AVX2 (`simd::simd_enabled`) the same code compiled for it
+/// (8 lanes instead of 4; same operations, so bit-identical).
 pub fn apply(f: &[f32], rhs: &[f32], out: &mut [f32], d: Dims, zero: &[f32], op: impl Fn(f32, f32, f32) -> f32 + Sync) {
+    let simd = super::simd::simd_enabled();
     out[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        for j in 0..d.ny {
-            let r = rows(f, d, j, k, zero);
-            let s = d.idx(0, j, k);
-            row_apply(&mut slab[j * d.nx..(j + 1) * d.nx], r, &rhs[s..s + d.nx], &op);
+        #[cfg(target_arch = "x86_64")]
+        if simd {
+            // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
+            unsafe { slab_apply_avx2(f, rhs, slab, d, zero, k, &op) };
+            return;
         }
+        let _ = simd;
+        slab_apply(f, rhs, slab, d, zero, k, &op)
     });
+}
+
+/// [`apply`] on z-slab `k`.
+#[inline(always)]
+fn slab_apply(
+    f: &[f32],
+    rhs: &[f32],
+    slab: &mut [f32],
+    d: Dims,
+    zero: &[f32],
+    k: usize,
+    op: &impl Fn(f32, f32, f32) -> f32,
+) {
+    for j in 0..d.ny {
+        let r = rows(f, d, j, k, zero);
+        let s = d.idx(0, j, k);
+        row_apply(&mut slab[j * d.nx..(j + 1) * d.nx], r, &rhs[s..s + d.nx], op);
+    }
+}
+
+/// [`slab_apply`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn slab_apply_avx2(
+    f: &[f32],
+    rhs: &[f32],
+    slab: &mut [f32],
+    d: Dims,
+    zero: &[f32],
+    k: usize,
+    op: &impl Fn(f32, f32, f32) -> f32,
+) {
+    slab_apply(f, rhs, slab, d, zero, k, op)
 }
 
 /// One Jacobi sweep of L ψ = b: dst = (b + Σ neighbours of src)/6 ([P17] §5).
