@@ -55,6 +55,10 @@ pub struct BenchFireArgs {
     /// Warm-up steps before timing (default 10 for the plume, 150 for the tree so it burns).
     #[arg(long)]
     pub warmup: Option<usize>,
+    /// Also print every timed step (step index, wall ms, stage-clock ms, active tile fraction)
+    /// on stderr, to see how the cost changes as the fire grows.
+    #[arg(long)]
+    pub per_step: bool,
 }
 
 /// The Fig. 1 row of [P17] Table 1: 8.7k particles, 11k leaves, 64³ velocity, lit at its base.
@@ -208,12 +212,20 @@ fn time_with(threads: usize, sparse: bool, args: &BenchFireArgs) -> anyhow::Resu
         let mut steps = Vec::with_capacity(args.steps);
         let mut cpu = Vec::with_capacity(args.steps);
         let mut active = 0.0;
-        for _ in 0..args.steps.max(1) {
+        for step in 0..args.steps.max(1) {
             steps.push(s.step(dt));
             let st = s.fluid().timings();
             cpu.push(st.total());
             let (a, n) = s.fluid().active_tiles();
             active += a as f64 / n.max(1) as f64;
+            if args.per_step {
+                let (w, c) = (ms(steps[steps.len() - 1]), ms(st.total()));
+                let f = a as f64 / n.max(1) as f64;
+                eprintln!(
+                    "threads {threads} sparse {sparse} step {} wall {w:.2} ms stages {c:.2} ms active {f:.3}",
+                    warmup + step
+                );
+            }
             sum.emitters += st.emitters;
             sum.advect_velocity += st.advect_velocity;
             sum.forces += st.forces;

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, lerp8a, min_max8, Stencil};
-use super::simd::{correct_row, hat_row, pair_correct8, pair_hat8, LANES};
+use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, LANES};
 use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -494,14 +494,25 @@ fn face_points<const A: usize>(
     g: &mut [[f32; CHUNK]; 3],
     n: usize,
 ) {
-    for p in 0..n {
-        let i = i0 + p;
-        let v = Vec3A::new(i as f32, j as f32, k as f32);
-        let d = face_disp::<A>(lo, hi, i);
-        let q = if sign < 0.0 { v - d } else { v + d };
-        g[0][p] = q.x;
-        g[1][p] = q.y;
-        g[2][p] = q.z;
+    for p0 in (0..n).step_by(LANES) {
+        if p0 + LANES <= n {
+            let mut g8 = [[0.0; LANES]; 3];
+            if face_points8::<A>(lo, hi, i0 + p0, j, k, sign, &mut g8) {
+                for a in 0..3 {
+                    g[a][p0..p0 + LANES].copy_from_slice(&g8[a]);
+                }
+                continue;
+            }
+        }
+        for p in p0..(p0 + LANES).min(n) {
+            let i = i0 + p;
+            let v = Vec3A::new(i as f32, j as f32, k as f32);
+            let d = face_disp::<A>(lo, hi, i);
+            let q = if sign < 0.0 { v - d } else { v + d };
+            g[0][p] = q.x;
+            g[1][p] = q.y;
+            g[2][p] = q.z;
+        }
     }
 }
 

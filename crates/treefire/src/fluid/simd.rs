@@ -191,6 +191,44 @@ pub(crate) fn sample_vel8(st: &Stencil, vel: &[Vec3A], g: &[[f32; LANES]; 3], s:
     false
 }
 
+/// Grid coordinates of the [`LANES`] MAC faces `i0..` of axis `A` in face row
+/// (j, k), moved by `sign ×` their displacement ½(lo + hi) (as
+/// `advect::face_disp`: `lo`, `hi` are the displacement rows of the cells
+/// beside the row; for A = 0 both are the same row and face i uses cells i − 1
+/// and i). Returns false (nothing written) when SIMD is off or the group
+/// touches a wall (face 0, or past the row), where the caller stages the
+/// points itself.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn face_points8<const A: usize>(
+    lo: &[Vec3A],
+    hi: &[Vec3A],
+    i0: usize,
+    j: usize,
+    k: usize,
+    sign: f32,
+    g: &mut [[f32; LANES]; 3],
+) -> bool {
+    let (a, b) = if A == 0 {
+        if i0 == 0 || i0 + LANES > lo.len() {
+            return false;
+        }
+        (&lo[i0 - 1..i0 - 1 + LANES], &lo[i0..i0 + LANES])
+    } else {
+        if i0 + LANES > lo.len().min(hi.len()) {
+            return false;
+        }
+        (&lo[i0..i0 + LANES], &hi[i0..i0 + LANES])
+    };
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && i0 < i32::MAX as usize / 2 {
+        // SAFETY: AVX2 present; `a` and `b` hold LANES values.
+        unsafe { avx2::face_points8(a, b, [i0 as f32, j as f32, k as f32], sign < 0.0, g) };
+        return true;
+    }
+    let _ = (a, b, j, k, g);
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
@@ -486,6 +524,42 @@ mod avx2 {
             _mm256_storeu_ps(o.add(8), _mm256_permute2f128_ps::<0x20>(r2, r3));
             _mm256_storeu_ps(o.add(16), _mm256_permute2f128_ps::<0x31>(r0, r1));
             _mm256_storeu_ps(o.add(24), _mm256_permute2f128_ps::<0x31>(r2, r3));
+        }
+    }
+
+    /// See `super::face_points8`: g = v ∓ 0.5·(a + b), v = (i0 + lane, j, k).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn face_points8(
+        a: &[glam::Vec3A],
+        b: &[glam::Vec3A],
+        v: [f32; 3],
+        back: bool,
+        g: &mut [[f32; LANES]; 3],
+    ) {
+        // SAFETY: a, b hold LANES values (caller); g[·] holds LANES floats.
+        unsafe {
+            let (pa, pb) = (a.as_ptr() as *const f32, b.as_ptr() as *const f32);
+            let half = _mm256_set1_ps(0.5);
+            let d = [0, 8, 16, 24]
+                .map(|o| _mm256_mul_ps(half, _mm256_add_ps(_mm256_loadu_ps(pa.add(o)), _mm256_loadu_ps(pb.add(o)))));
+            let p0 = _mm256_permute2f128_ps::<0x20>(d[0], d[2]);
+            let p1 = _mm256_permute2f128_ps::<0x31>(d[0], d[2]);
+            let p2 = _mm256_permute2f128_ps::<0x20>(d[1], d[3]);
+            let p3 = _mm256_permute2f128_ps::<0x31>(d[1], d[3]);
+            let (t0, t1) = (_mm256_unpacklo_ps(p0, p1), _mm256_unpackhi_ps(p0, p1));
+            let (t2, t3) = (_mm256_unpacklo_ps(p2, p3), _mm256_unpackhi_ps(p2, p3));
+            let x = _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2);
+            let y = _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2);
+            let z = _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3);
+            let iota = _mm256_cvtepi32_ps(_mm256_add_epi32(
+                _mm256_set1_epi32(v[0] as i32),
+                _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+            ));
+            let c = [iota, _mm256_set1_ps(v[1]), _mm256_set1_ps(v[2])];
+            for (axis, dv) in [x, y, z].into_iter().enumerate() {
+                let r = if back { _mm256_sub_ps(c[axis], dv) } else { _mm256_add_ps(c[axis], dv) };
+                _mm256_storeu_ps(g[axis].as_mut_ptr(), r);
+            }
         }
     }
 }
