@@ -255,14 +255,36 @@ mod avx2 {
         (q, t)
     }
 
-    /// The eight corner values of eight cells.
+    /// The eight corner values of eight cells. The x-neighbours of a corner
+    /// are adjacent, so each lane loads four 8-byte pairs which are then
+    /// de-interleaved: 32 loads instead of 8 hardware gathers, which are
+    /// microcoded and slow on some CPUs (Zen 1: measured no faster than the
+    /// scalar code). Arrays with one sample along x take the gathers.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn gather(st: &Stencil, f: &[f32], q: __m256i) -> [__m256; 8] {
         let off = st.offsets();
         let p = f.as_ptr();
-        // SAFETY (caller): every q + off[c] ≤ q + off[7] indexes `f` (clamped base).
-        off.map(|o| unsafe { _mm256_i32gather_ps::<4>(p.add(o), q) })
+        if off[1] != 1 {
+            // SAFETY (caller): every q + off[c] ≤ q + off[7] indexes `f` (clamped base).
+            return off.map(|o| unsafe { _mm256_i32gather_ps::<4>(p.add(o), q) });
+        }
+        let mut qa = [0i32; LANES];
+        // SAFETY: qa holds 8 i32.
+        unsafe { _mm256_storeu_si256(qa.as_mut_ptr() as *mut __m256i, q) };
+        let mut out = [_mm256_setzero_ps(); 8];
+        for c in 0..4 {
+            let o = off[2 * c];
+            // SAFETY (caller): q + off[2c] + 1 = q + off[2c + 1] ≤ q + off[7] indexes `f`.
+            let ld = |l: usize| unsafe { (p.add(qa[l] as usize + o) as *const i64).read_unaligned() };
+            let v1 = _mm256_castsi256_ps(_mm256_set_epi64x(ld(3), ld(2), ld(1), ld(0)));
+            let v2 = _mm256_castsi256_ps(_mm256_set_epi64x(ld(7), ld(6), ld(5), ld(4)));
+            // Lanes come out as (0 1 4 5 | 2 3 6 7): restore the order per 64-bit pair.
+            let fix = |v: __m256| _mm256_castpd_ps(_mm256_permute4x64_pd::<0xD8>(_mm256_castps_pd(v)));
+            out[2 * c] = fix(_mm256_shuffle_ps::<0b10_00_10_00>(v1, v2));
+            out[2 * c + 1] = fix(_mm256_shuffle_ps::<0b11_01_11_01>(v1, v2));
+        }
+        out
     }
 
     /// `a + t·(b − a)`, as the scalar lerps (no FMA).
