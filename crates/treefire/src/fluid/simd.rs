@@ -176,21 +176,6 @@ pub(crate) fn pair_correct8(
     false
 }
 
-/// `s ×` the clamped trilinear sample of the cell-centred velocity `vel` (the
-/// array of `st`) at [`LANES`] points `g`, into `out[..LANES]` (the RK2
-/// displacements of `trace`; the unused fourth lane is written as 0). Returns
-/// false (nothing written) when SIMD is off.
-pub(crate) fn sample_vel8(st: &Stencil, vel: &[Vec3A], g: &[[f32; LANES]; 3], s: f32, out: &mut [Vec3A]) -> bool {
-    assert!(out.len() >= LANES);
-    #[cfg(target_arch = "x86_64")]
-    if simd_enabled() && vel.len() < i32::MAX as usize / 8 && st.dims().len() <= vel.len() {
-        // SAFETY: AVX2 present; `vel` covers the array and 4·index fits i32.
-        unsafe { avx2::sample_vel8(st, vel, g, s, out) };
-        return true;
-    }
-    false
-}
-
 /// Grid coordinates of the [`LANES`] MAC faces `i0..` of axis `A` in face row
 /// (j, k), moved by `sign ×` their displacement ½(lo + hi) (as
 /// `advect::face_disp`: `lo`, `hi` are the displacement rows of the cells
@@ -511,44 +496,6 @@ mod avx2 {
         true
     }
 
-    /// See `super::sample_vel8`.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn sample_vel8(
-        st: &Stencil,
-        vel: &[glam::Vec3A],
-        g: &[[f32; LANES]; 3],
-        s: f32,
-        out: &mut [glam::Vec3A],
-    ) {
-        // SAFETY: g[a] holds LANES floats; out ≥ LANES values (caller); the
-        // clamped cells index `vel` (4 floats per value, 16-byte stride).
-        unsafe {
-            let (gx, gy, gz) =
-                (_mm256_loadu_ps(g[0].as_ptr()), _mm256_loadu_ps(g[1].as_ptr()), _mm256_loadu_ps(g[2].as_ptr()));
-            let (q, t) = cells(st, gx, gy, gz);
-            let q4 = _mm256_slli_epi32::<2>(q);
-            let p = vel.as_ptr() as *const f32;
-            let off = st.offsets();
-            let sv = _mm256_set1_ps(s);
-            let comp = |c: usize| {
-                let corners = off.map(|o| _mm256_i32gather_ps::<4>(p.add(4 * o + c), q4));
-                _mm256_mul_ps(sv, lerp8(&corners, &t))
-            };
-            let (x, y, z, w) = (comp(0), comp(1), comp(2), _mm256_setzero_ps());
-            let (t0, t1) = (_mm256_unpacklo_ps(x, y), _mm256_unpackhi_ps(x, y));
-            let (t2, t3) = (_mm256_unpacklo_ps(z, w), _mm256_unpackhi_ps(z, w));
-            let r0 = _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2);
-            let r1 = _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2);
-            let r2 = _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3);
-            let r3 = _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3);
-            let o = out.as_mut_ptr() as *mut f32;
-            _mm256_storeu_ps(o, _mm256_permute2f128_ps::<0x20>(r0, r1));
-            _mm256_storeu_ps(o.add(8), _mm256_permute2f128_ps::<0x20>(r2, r3));
-            _mm256_storeu_ps(o.add(16), _mm256_permute2f128_ps::<0x31>(r0, r1));
-            _mm256_storeu_ps(o.add(24), _mm256_permute2f128_ps::<0x31>(r2, r3));
-        }
-    }
-
     /// See `super::face_points8`: g = v ∓ 0.5·(a + b), v = (i0 + lane, j, k).
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn face_points8(
@@ -624,21 +571,6 @@ mod tests {
             let (q, t) = st.clamped_cell(g);
             let o = selle_limit(phi_n[p], h, lerp8a(&st.gather(&hat_f, q), t), b[0], b[1]);
             assert_eq!(o.to_bits(), out[p].to_bits(), "corrected {p}");
-        }
-        // RK2 displacement gathers of a Vec3A array.
-        let vel: Vec<Vec3A> =
-            (0..d.len()).map(|_| Vec3A::new(rng(&mut seed), rng(&mut seed), rng(&mut seed))).collect();
-        let mut g8 = [[0.0; LANES]; 3];
-        for p in 0..LANES {
-            (g8[0][p], g8[1][p], g8[2][p]) = (gx[p], gy[p], gz[p]);
-        }
-        let mut got = [Vec3A::ZERO; LANES];
-        if sample_vel8(&st, &vel, &g8, 0.7, &mut got) {
-            for (p, v) in got.iter().enumerate() {
-                let (q, t) = st.clamped_cell(Vec3A::new(gx[p], gy[p], gz[p]));
-                let want = 0.7 * crate::fluid::sample::lerp8v(&st.gather(&vel, q), t);
-                assert_eq!(want.to_array().map(f32::to_bits), v.to_array().map(f32::to_bits), "velocity {p}");
-            }
         }
         println!("SIMD path: {}", simd_enabled());
     }

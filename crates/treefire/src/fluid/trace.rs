@@ -27,7 +27,6 @@ use rayon::prelude::*;
 
 use super::grid::Dims;
 use super::sample::{lerp8v, sample_velocity, Stencil};
-use super::simd::{sample_vel8, LANES};
 
 /// Cell-centred velocity and its grid, as the backtrace samples it.
 #[derive(Clone, Copy)]
@@ -95,25 +94,7 @@ pub fn rk2_displacements_rows(tv: TraceVelocity, dt: f32, back: &mut [Vec3A], fw
                 continue;
             }
             let row = j * d.nx;
-            let mut i0 = 0;
-            while i0 + LANES <= d.nx {
-                let (mut gb, mut gf) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
-                for p in 0..LANES {
-                    let i = i0 + p;
-                    let half = (0.5 * s) * vel[row + i];
-                    let g = Vec3A::new(i as f32, j as f32, k as f32);
-                    let (b, f) = (g - half, g + half);
-                    (gb[0][p], gb[1][p], gb[2][p]) = (b.x, b.y, b.z);
-                    (gf[0][p], gf[1][p], gf[2][p]) = (f.x, f.y, f.z);
-                }
-                if !(sample_vel8(&st, tv.vel, &gb, s, &mut bs[row + i0..])
-                    && sample_vel8(&st, tv.vel, &gf, s, &mut fs[row + i0..]))
-                {
-                    break;
-                }
-                i0 += LANES;
-            }
-            for i in i0..d.nx {
+            for i in 0..d.nx {
                 let half = (0.5 * s) * vel[row + i];
                 let g = Vec3A::new(i as f32, j as f32, k as f32);
                 bs[row + i] = s * at(g - half);
