@@ -24,6 +24,7 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, lerp8a, min_max8, Stencil};
+use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, LANES};
 use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -235,6 +236,21 @@ fn need_rows(lay: &Layout, tv: &TraceVelocity, tiles: Dims, active: &[u8], need:
     }
 }
 
+/// Grid coordinates of the [`LANES`] field samples `i0..` of row (j, k),
+/// moved by `sign ×` the interpolated displacement of the blended `row`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // p indexes three coordinate arrays
+fn seg_points(rl: &RowLerp, row: &[Vec3A], i0: usize, j: usize, k: usize, sign: f32) -> [[f32; LANES]; 3] {
+    let mut g = [[0.0; LANES]; 3];
+    for p in 0..LANES {
+        let i = i0 + p;
+        let v = Vec3A::new(i as f32, j as f32, k as f32);
+        let q = if sign < 0.0 { v - rl.at(row, i) } else { v + rl.at(row, i) };
+        (g[0][p], g[1][p], g[2][p]) = (q.x, q.y, q.z);
+    }
+    g
+}
+
 /// Grid coordinates (j, k) of row (j, k) of `lay` on the trace grid.
 #[inline(always)]
 fn trace_yz(lay: &Layout, tv: &TraceVelocity, j: usize, k: usize) -> (f32, f32) {
@@ -319,6 +335,14 @@ fn advect_pair_impl<const Z: bool>(
                         blend_row(back, td, gy, gz, scale, row);
                         blended = true;
                     }
+                    if Z && i1 - i0 == LANES {
+                        let g = seg_points(&rl, row, i0, j, k, -1.0);
+                        let r = r0 + i0..r0 + i1;
+                        let (x, y) = (&mut bas[r.clone()], &mut bbs[r.clone()]);
+                        if pair_hat8(&st, a, b, &g, &mut has[r.clone()], &mut hbs[r], x, y) {
+                            continue;
+                        }
+                    }
                     for i in i0..i1 {
                         let g = Vec3A::new(i as f32, j as f32, k as f32) - rl.at(row, i);
                         let (ca, cb, t) = corners_pair::<Z>(&st, a, b, g);
@@ -358,6 +382,27 @@ fn advect_pair_impl<const Z: bool>(
                         ao[r0 + i0..r0 + i1].fill(0.0);
                         bo[r0 + i0..r0 + i1].fill(0.0);
                         continue;
+                    }
+                    if Z && i1 - i0 == LANES {
+                        let q = k * sl + r0 + i0..k * sl + r0 + i1;
+                        let (bqa, bqb) = (&ba[q.clone()], &bb[q.clone()]);
+                        if bqa.iter().zip(bqb).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
+                            for p in 0..LANES {
+                                (ao[r0 + i0 + p], bo[r0 + i0 + p]) = (bqa[p][0], bqb[p][0]);
+                            }
+                            continue;
+                        }
+                        if !blended {
+                            let (gy, gz) = trace_yz(&lay, &tv, j, k);
+                            blend_row(fwd, td, gy, gz, scale, row);
+                            blended = true;
+                        }
+                        let g = seg_points(&rl, row, i0, j, k, 1.0);
+                        let (oa, ob) = (&mut ao[r0 + i0..r0 + i1], &mut bo[r0 + i0..r0 + i1]);
+                        let (n2, h2) = ([&a[q.clone()], &b[q.clone()]], [&ha[q.clone()], &hb[q]]);
+                        if pair_correct8(&st, ha, hb, &g, n2, h2, [bqa, bqb], [oa, ob]) {
+                            continue;
+                        }
                     }
                     for i in i0..i1 {
                         let q = k * sl + r0 + i;
@@ -432,6 +477,45 @@ fn face_rows<const A: usize>(td: Dims, j: usize, k: usize) -> (usize, usize) {
     }
 }
 
+/// Points per chunk of a face row whose coordinates are staged for the row kernels.
+const CHUNK: usize = 64;
+
+/// Grid coordinates of faces `i0..i0 + n` of face row (j, k), moved by
+/// `sign ×` the face displacement, into `g` (x, y, z).
+#[inline(always)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)] // p indexes three coordinate arrays
+fn face_points<const A: usize>(
+    lo: &[Vec3A],
+    hi: &[Vec3A],
+    i0: usize,
+    j: usize,
+    k: usize,
+    sign: f32,
+    g: &mut [[f32; CHUNK]; 3],
+    n: usize,
+) {
+    for p0 in (0..n).step_by(LANES) {
+        if p0 + LANES <= n {
+            let mut g8 = [[0.0; LANES]; 3];
+            if face_points8::<A>(lo, hi, i0 + p0, j, k, sign, &mut g8) {
+                for a in 0..3 {
+                    g[a][p0..p0 + LANES].copy_from_slice(&g8[a]);
+                }
+                continue;
+            }
+        }
+        for p in p0..(p0 + LANES).min(n) {
+            let i = i0 + p;
+            let v = Vec3A::new(i as f32, j as f32, k as f32);
+            let d = face_disp::<A>(lo, hi, i);
+            let q = if sign < 0.0 { v - d } else { v + d };
+            g[0][p] = q.x;
+            g[1][p] = q.y;
+            g[2][p] = q.z;
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn advect_faces<const A: usize>(
     td: Dims,
@@ -449,33 +533,34 @@ fn advect_faces<const A: usize>(
     let st = Stencil::new(d);
     let (bounds, hat) = (&mut bounds[..n], &mut hat[..n]);
     bounds.par_chunks_mut(sl).zip(hat.par_chunks_mut(sl)).enumerate().for_each(|(k, (bs, hs))| {
+        let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&back[lo..lo + td.nx], &back[hi..hi + td.nx]);
             let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
-            for i in 0..d.nx {
-                let g = Vec3A::new(i as f32, j as f32, k as f32) - face_disp::<A>(lo, hi, i);
-                let (q, t) = st.clamped_cell(g);
-                let c = st.gather(a, q);
-                let (lo, hi) = min_max8(&c);
-                bs[i] = [lo, hi];
-                hs[i] = lerp8a(&c, t);
+            for i0 in (0..d.nx).step_by(CHUNK) {
+                let m = CHUNK.min(d.nx - i0);
+                face_points::<A>(lo, hi, i0, j, k, -1.0, &mut g, m);
+                let r = i0..i0 + m;
+                hat_row(&st, a, &g[0][..m], &g[1][..m], &g[2][..m], &mut hs[r.clone()], &mut bs[r]);
             }
         }
     });
     let (bounds, hat) = (&*bounds, &*hat);
     a_out[..n].par_chunks_mut(sl).enumerate().for_each(|(k, out)| {
+        let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&fwd[lo..lo + td.nx], &fwd[hi..hi + td.nx]);
             let r0 = k * sl + j * d.nx;
             let (out, a, hr, br) =
                 (&mut out[j * d.nx..(j + 1) * d.nx], &a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
-            for i in 0..d.nx {
-                let g = Vec3A::new(i as f32, j as f32, k as f32) + face_disp::<A>(lo, hi, i);
-                let (q, t) = st.clamped_cell(g);
-                let [l, h] = br[i];
-                out[i] = selle_limit(a[i], hr[i], lerp8a(&st.gather(hat, q), t), l, h);
+            for i0 in (0..d.nx).step_by(CHUNK) {
+                let m = CHUNK.min(d.nx - i0);
+                face_points::<A>(lo, hi, i0, j, k, 1.0, &mut g, m);
+                let r = i0..i0 + m;
+                let (gx, gy, gz) = (&g[0][..m], &g[1][..m], &g[2][..m]);
+                correct_row(&st, hat, gx, gy, gz, &a[r.clone()], &hr[r.clone()], &br[r.clone()], &mut out[r]);
             }
         }
     });

@@ -1,0 +1,577 @@
+//! Row kernels of the advection gathers, eight samples at a time with AVX2
+//! where the CPU has it (runtime detection; the build stays baseline x86-64),
+//! otherwise the scalar code of `sample::Stencil`.
+//!
+//! Both paths perform the same IEEE operations in the same order (trilinear
+//! lerps as sub, mul, add — no FMA contraction; min/max with the operand order
+//! of `grid::fmin`/`fmax`; truncation of clamped non-negative coordinates), so
+//! their results are bit-identical (tested below). `TREEFIRE_NO_SIMD=1` in the
+//! environment selects the scalar path (read once, for benchmarks).
+//!
+//! A row is given as three coordinate slices (grid coordinates of the array
+//! the stencil describes, x, y and z) of equal length; rows of any length are
+//! accepted (the last < 8 points take the scalar path).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
+
+use super::advect::selle_limit;
+use super::sample::{lerp8a, min_max8, Stencil};
+use glam::Vec3A;
+
+/// Points per SIMD group.
+pub(crate) const LANES: usize = 8;
+
+/// Set by [`force_scalar`].
+static FORCE_SCALAR: AtomicBool = AtomicBool::new(false);
+
+/// Forces the scalar path process-wide (`true`) or returns to automatic
+/// selection (`false`); for tests and benchmarks that compare both paths.
+pub fn force_scalar(on: bool) {
+    FORCE_SCALAR.store(on, Ordering::Relaxed);
+}
+
+/// Whether the AVX2 kernels run (CPU support, not disabled by
+/// `TREEFIRE_NO_SIMD` or [`force_scalar`]).
+pub fn simd_enabled() -> bool {
+    static ON: OnceLock<bool> = OnceLock::new();
+    !FORCE_SCALAR.load(Ordering::Relaxed)
+        && *ON.get_or_init(|| {
+            let off = std::env::var_os("TREEFIRE_NO_SIMD").is_some_and(|v| !v.is_empty() && v != "0");
+            !off && cpu_has_avx2()
+        })
+}
+
+#[cfg(target_arch = "x86_64")]
+fn cpu_has_avx2() -> bool {
+    is_x86_feature_detected!("avx2")
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn cpu_has_avx2() -> bool {
+    false
+}
+
+/// Whether index arithmetic of `st` fits the 32-bit lanes of the gathers.
+fn fits_i32(st: &Stencil, f_len: usize) -> bool {
+    f_len < i32::MAX as usize / 2 && st.dims().len() <= f_len
+}
+
+/// The scalar reference of [`hat_row`] for point `p`.
+#[inline(always)]
+fn hat_one(st: &Stencil, f: &[f32], g: Vec3A) -> (f32, [f32; 2]) {
+    let (q, t) = st.clamped_cell(g);
+    let c = st.gather(f, q);
+    let (lo, hi) = min_max8(&c);
+    (lerp8a(&c, t), [lo, hi])
+}
+
+/// Pass 1 of MacCormack on a clamped array `f` for one row of points: the
+/// trilinear value (φ̂) into `hat` and the min and max of the eight corners
+/// (the Selle limiter bounds) into `bounds`.
+pub(crate) fn hat_row(
+    st: &Stencil,
+    f: &[f32],
+    gx: &[f32],
+    gy: &[f32],
+    gz: &[f32],
+    hat: &mut [f32],
+    bounds: &mut [[f32; 2]],
+) {
+    let n = gx.len();
+    assert!(gy.len() == n && gz.len() == n && hat.len() >= n && bounds.len() >= n);
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, f.len()) {
+        // SAFETY: AVX2 is present (checked by `simd_enabled`); the lengths are
+        // checked above and `f` covers the stencil's array (`fits_i32`).
+        unsafe { avx2::hat_row(st, f, gx, gy, gz, hat, bounds) };
+        done = n / LANES * LANES;
+    }
+    for p in done..n {
+        (hat[p], bounds[p]) = hat_one(st, f, Vec3A::new(gx[p], gy[p], gz[p]));
+    }
+}
+
+/// Pass 2 of MacCormack on a clamped array for one row: samples φ̂ (`hat_f`,
+/// the whole array) at the row's head points and writes the Selle-limited
+/// result `selle_limit(phi_n, hat, φ̃, lo, hi)` into `out`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn correct_row(
+    st: &Stencil,
+    hat_f: &[f32],
+    gx: &[f32],
+    gy: &[f32],
+    gz: &[f32],
+    phi_n: &[f32],
+    hat: &[f32],
+    bounds: &[[f32; 2]],
+    out: &mut [f32],
+) {
+    let n = gx.len();
+    assert!(gy.len() == n && gz.len() == n && phi_n.len() >= n && hat.len() >= n);
+    assert!(bounds.len() >= n && out.len() >= n);
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, hat_f.len()) {
+        // SAFETY: as in `hat_row`.
+        unsafe { avx2::correct_row(st, hat_f, gx, gy, gz, phi_n, hat, bounds, out) };
+        done = n / LANES * LANES;
+    }
+    for p in done..n {
+        let (q, t) = st.clamped_cell(Vec3A::new(gx[p], gy[p], gz[p]));
+        let [lo, hi] = bounds[p];
+        out[p] = selle_limit(phi_n[p], hat[p], lerp8a(&st.gather(hat_f, q), t), lo, hi);
+    }
+}
+
+/// Pass 1 of the fused zero-ghost T/S advection on one group of [`LANES`]
+/// points (`g[axis][lane]`): φ̂ of `a` and `b` and their limiter bounds, when
+/// every point's cell lies inside the array. Returns false (nothing written)
+/// when SIMD is off or some cell touches a ghost sample: the caller then takes
+/// the scalar path for the group.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_hat8(
+    st: &Stencil,
+    a: &[f32],
+    b: &[f32],
+    g: &[[f32; LANES]; 3],
+    ha: &mut [f32],
+    hb: &mut [f32],
+    ba: &mut [[f32; 2]],
+    bb: &mut [[f32; 2]],
+) -> bool {
+    assert!(ha.len() >= LANES && hb.len() >= LANES && ba.len() >= LANES && bb.len() >= LANES);
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, a.len().min(b.len())) {
+        // SAFETY: AVX2 present; lengths checked above; `a`, `b` cover the array.
+        return unsafe { avx2::pair_hat8(st, a, b, g, ha, hb, ba, bb) };
+    }
+    false
+}
+
+/// Pass 2 of the fused zero-ghost T/S advection on one group of [`LANES`]
+/// points: samples φ̂ (`hat_a`, `hat_b`, whole arrays) at the heads `g` and
+/// writes the Selle-limited results; lanes whose two limiter ranges are single
+/// values get those values (as the scalar pass). Returns false (nothing
+/// written) when SIMD is off or some head cell touches a ghost sample.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_correct8(
+    st: &Stencil,
+    hat_a: &[f32],
+    hat_b: &[f32],
+    g: &[[f32; LANES]; 3],
+    n: [&[f32]; 2],
+    h: [&[f32]; 2],
+    bnd: [&[[f32; 2]]; 2],
+    out: [&mut [f32]; 2],
+) -> bool {
+    assert!(n.iter().chain(&h).all(|s| s.len() >= LANES) && bnd.iter().all(|s| s.len() >= LANES));
+    assert!(out.iter().all(|s| s.len() >= LANES));
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && fits_i32(st, hat_a.len().min(hat_b.len())) {
+        // SAFETY: as in `pair_hat8`.
+        return unsafe { avx2::pair_correct8(st, hat_a, hat_b, g, n, h, bnd, out) };
+    }
+    false
+}
+
+/// Grid coordinates of the [`LANES`] MAC faces `i0..` of axis `A` in face row
+/// (j, k), moved by `sign ×` their displacement ½(lo + hi) (as
+/// `advect::face_disp`: `lo`, `hi` are the displacement rows of the cells
+/// beside the row; for A = 0 both are the same row and face i uses cells i − 1
+/// and i). Returns false (nothing written) when SIMD is off or the group
+/// touches a wall (face 0, or past the row), where the caller stages the
+/// points itself.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn face_points8<const A: usize>(
+    lo: &[Vec3A],
+    hi: &[Vec3A],
+    i0: usize,
+    j: usize,
+    k: usize,
+    sign: f32,
+    g: &mut [[f32; LANES]; 3],
+) -> bool {
+    let (a, b) = if A == 0 {
+        if i0 == 0 || i0 + LANES > lo.len() {
+            return false;
+        }
+        (&lo[i0 - 1..i0 - 1 + LANES], &lo[i0..i0 + LANES])
+    } else {
+        if i0 + LANES > lo.len().min(hi.len()) {
+            return false;
+        }
+        (&lo[i0..i0 + LANES], &hi[i0..i0 + LANES])
+    };
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && i0 < i32::MAX as usize / 2 {
+        // SAFETY: AVX2 present; `a` and `b` hold LANES values.
+        unsafe { avx2::face_points8(a, b, [i0 as f32, j as f32, k as f32], sign < 0.0, g) };
+        return true;
+    }
+    let _ = (a, b, j, k, g);
+    false
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    use super::super::sample::Stencil;
+    use super::LANES;
+
+    /// Clamped cell of eight points: base indices and fractions (as `Stencil::clamped_cell`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn cells(st: &Stencil, gx: __m256, gy: __m256, gz: __m256) -> (__m256i, [__m256; 3]) {
+        let (hi, bmax, d) = st.geometry();
+        let zero = _mm256_setzero_ps();
+        let mut t = [zero; 3];
+        let mut b = [_mm256_setzero_si256(); 3];
+        for (a, g) in [gx, gy, gz].into_iter().enumerate() {
+            let g = _mm256_min_ps(_mm256_max_ps(g, zero), _mm256_set1_ps(hi[a]));
+            let bi = _mm256_min_epi32(_mm256_cvttps_epi32(g), _mm256_set1_epi32(bmax[a] as i32));
+            t[a] = _mm256_sub_ps(g, _mm256_cvtepi32_ps(bi));
+            b[a] = bi;
+        }
+        let (nx, ny) = (_mm256_set1_epi32(d.nx as i32), _mm256_set1_epi32(d.ny as i32));
+        let q = _mm256_add_epi32(b[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(b[1], _mm256_mullo_epi32(ny, b[2]))));
+        (q, t)
+    }
+
+    /// The eight corner values of eight cells. The x-neighbours of a corner
+    /// are adjacent, so each lane loads four 8-byte pairs which are then
+    /// de-interleaved: 32 loads instead of 8 hardware gathers, which are
+    /// microcoded and slow on some CPUs (Zen 1: measured no faster than the
+    /// scalar code). Arrays with one sample along x take the gathers.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn gather(st: &Stencil, f: &[f32], q: __m256i) -> [__m256; 8] {
+        let off = st.offsets();
+        let p = f.as_ptr();
+        if off[1] != 1 {
+            // SAFETY (caller): every q + off[c] ≤ q + off[7] indexes `f` (clamped base).
+            return off.map(|o| unsafe { _mm256_i32gather_ps::<4>(p.add(o), q) });
+        }
+        let mut qa = [0i32; LANES];
+        // SAFETY: qa holds 8 i32.
+        unsafe { _mm256_storeu_si256(qa.as_mut_ptr() as *mut __m256i, q) };
+        let mut out = [_mm256_setzero_ps(); 8];
+        for c in 0..4 {
+            let o = off[2 * c];
+            // SAFETY (caller): q + off[2c] + 1 = q + off[2c + 1] ≤ q + off[7] indexes `f`.
+            let ld = |l: usize| unsafe { (p.add(qa[l] as usize + o) as *const i64).read_unaligned() };
+            let v1 = _mm256_castsi256_ps(_mm256_set_epi64x(ld(3), ld(2), ld(1), ld(0)));
+            let v2 = _mm256_castsi256_ps(_mm256_set_epi64x(ld(7), ld(6), ld(5), ld(4)));
+            // Lanes come out as (0 1 4 5 | 2 3 6 7): restore the order per 64-bit pair.
+            let fix = |v: __m256| _mm256_castpd_ps(_mm256_permute4x64_pd::<0xD8>(_mm256_castps_pd(v)));
+            out[2 * c] = fix(_mm256_shuffle_ps::<0b10_00_10_00>(v1, v2));
+            out[2 * c + 1] = fix(_mm256_shuffle_ps::<0b11_01_11_01>(v1, v2));
+        }
+        out
+    }
+
+    /// `a + t·(b − a)`, as the scalar lerps (no FMA).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn lerp(a: __m256, b: __m256, t: __m256) -> __m256 {
+        _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn lerp8(c: &[__m256; 8], t: &[__m256; 3]) -> __m256 {
+        let x00 = lerp(c[0], c[1], t[0]);
+        let x10 = lerp(c[2], c[3], t[0]);
+        let x01 = lerp(c[4], c[5], t[0]);
+        let x11 = lerp(c[6], c[7], t[0]);
+        lerp(lerp(x00, x10, t[1]), lerp(x01, x11, t[1]), t[2])
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn load(s: &[f32], p: usize) -> __m256 {
+        debug_assert!(p + LANES <= s.len());
+        // SAFETY (caller): p + 8 ≤ s.len().
+        unsafe { _mm256_loadu_ps(s.as_ptr().add(p)) }
+    }
+
+    /// See `super::hat_row`; handles the whole groups of eight.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn hat_row(
+        st: &Stencil,
+        f: &[f32],
+        gx: &[f32],
+        gy: &[f32],
+        gz: &[f32],
+        hat: &mut [f32],
+        bounds: &mut [[f32; 2]],
+    ) {
+        for p in (0..gx.len() / LANES).map(|g| g * LANES) {
+            // SAFETY: p + 8 ≤ len of every row slice (checked by the caller).
+            unsafe {
+                let (q, t) = cells(st, load(gx, p), load(gy, p), load(gz, p));
+                let c = gather(st, f, q);
+                let (mut lo, mut hi) = (c[0], c[0]);
+                for v in &c[1..] {
+                    lo = _mm256_min_ps(lo, *v);
+                    hi = _mm256_max_ps(hi, *v);
+                }
+                _mm256_storeu_ps(hat.as_mut_ptr().add(p), lerp8(&c, &t));
+                // Interleave into [lo, hi] pairs.
+                let (a, b) = (_mm256_unpacklo_ps(lo, hi), _mm256_unpackhi_ps(lo, hi));
+                let out = bounds.as_mut_ptr().add(p) as *mut f32;
+                _mm256_storeu_ps(out, _mm256_permute2f128_ps::<0x20>(a, b));
+                _mm256_storeu_ps(out.add(LANES), _mm256_permute2f128_ps::<0x31>(a, b));
+            }
+        }
+    }
+
+    /// See `super::correct_row`; handles the whole groups of eight.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn correct_row(
+        st: &Stencil,
+        hat_f: &[f32],
+        gx: &[f32],
+        gy: &[f32],
+        gz: &[f32],
+        phi_n: &[f32],
+        hat: &[f32],
+        bounds: &[[f32; 2]],
+        out: &mut [f32],
+    ) {
+        let half = _mm256_set1_ps(0.5);
+        for p in (0..gx.len() / LANES).map(|g| g * LANES) {
+            // SAFETY: p + 8 ≤ len of every row slice (checked by the caller).
+            unsafe {
+                let (q, t) = cells(st, load(gx, p), load(gy, p), load(gz, p));
+                let tilde = lerp8(&gather(st, hat_f, q), &t);
+                // De-interleave the [lo, hi] pairs.
+                let bp = bounds.as_ptr().add(p) as *const f32;
+                let (b0, b1) = (_mm256_loadu_ps(bp), _mm256_loadu_ps(bp.add(LANES)));
+                let (a, b) = (_mm256_permute2f128_ps::<0x20>(b0, b1), _mm256_permute2f128_ps::<0x31>(b0, b1));
+                let lo = _mm256_shuffle_ps::<0b10_00_10_00>(a, b);
+                let hi = _mm256_shuffle_ps::<0b11_01_11_01>(a, b);
+                let (n, h) = (load(phi_n, p), load(hat, p));
+                let mc = _mm256_add_ps(h, _mm256_mul_ps(half, _mm256_sub_ps(n, tilde)));
+                let bad = _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(mc, lo), _mm256_cmp_ps::<_CMP_GT_OQ>(mc, hi));
+                let v = _mm256_blendv_ps(mc, h, bad);
+                _mm256_storeu_ps(out.as_mut_ptr().add(p), _mm256_min_ps(_mm256_max_ps(v, lo), hi));
+            }
+        }
+    }
+
+    /// Zero-ghost cells of eight points: base indices and fractions when every
+    /// cell is inside (as `Stencil::inner_cell`), `None` otherwise.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn inner_cells(st: &Stencil, g: &[[f32; LANES]; 3]) -> Option<(__m256i, [__m256; 3])> {
+        let (hi, _, d) = st.geometry();
+        let n = [d.nx, d.ny, d.nz];
+        let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
+        let mut t = [zero; 3];
+        let mut b = [_mm256_setzero_si256(); 3];
+        let mut ok = _mm256_set1_epi32(-1);
+        for a in 0..3 {
+            // SAFETY: g[a] holds LANES floats.
+            let ga = unsafe { _mm256_loadu_ps(g[a].as_ptr()) };
+            let g1 = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(ga, one), zero), _mm256_set1_ps(hi[a] + 2.0));
+            let bi = _mm256_sub_epi32(_mm256_cvttps_epi32(g1), _mm256_set1_epi32(1));
+            // 0 ≤ b ≤ n − 2 (b ≥ −1 after the clamp).
+            let inside = _mm256_and_si256(
+                _mm256_cmpgt_epi32(bi, _mm256_set1_epi32(-1)),
+                _mm256_cmpgt_epi32(_mm256_set1_epi32(n[a] as i32 - 1), bi),
+            );
+            ok = _mm256_and_si256(ok, inside);
+            t[a] = _mm256_sub_ps(ga, _mm256_cvtepi32_ps(bi));
+            b[a] = bi;
+        }
+        if _mm256_movemask_ps(_mm256_castsi256_ps(ok)) != 0xff {
+            return None;
+        }
+        let (nx, ny) = (_mm256_set1_epi32(d.nx as i32), _mm256_set1_epi32(d.ny as i32));
+        let q = _mm256_add_epi32(b[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(b[1], _mm256_mullo_epi32(ny, b[2]))));
+        Some((q, t))
+    }
+
+    /// Stores eight [lo, hi] pairs.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn store_pairs(out: &mut [[f32; 2]], lo: __m256, hi: __m256) {
+        let (a, b) = (_mm256_unpacklo_ps(lo, hi), _mm256_unpackhi_ps(lo, hi));
+        let p = out.as_mut_ptr() as *mut f32;
+        // SAFETY (caller): out holds ≥ 8 pairs.
+        unsafe {
+            _mm256_storeu_ps(p, _mm256_permute2f128_ps::<0x20>(a, b));
+            _mm256_storeu_ps(p.add(LANES), _mm256_permute2f128_ps::<0x31>(a, b));
+        }
+    }
+
+    /// Loads eight [lo, hi] pairs as (lo, hi).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn load_pairs(b: &[[f32; 2]]) -> (__m256, __m256) {
+        let bp = b.as_ptr() as *const f32;
+        // SAFETY (caller): b holds ≥ 8 pairs.
+        let (b0, b1) = unsafe { (_mm256_loadu_ps(bp), _mm256_loadu_ps(bp.add(LANES))) };
+        let (a, b) = (_mm256_permute2f128_ps::<0x20>(b0, b1), _mm256_permute2f128_ps::<0x31>(b0, b1));
+        (_mm256_shuffle_ps::<0b10_00_10_00>(a, b), _mm256_shuffle_ps::<0b11_01_11_01>(a, b))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn min_max(c: &[__m256; 8]) -> (__m256, __m256) {
+        let (mut lo, mut hi) = (c[0], c[0]);
+        for v in &c[1..] {
+            lo = _mm256_min_ps(lo, *v);
+            hi = _mm256_max_ps(hi, *v);
+        }
+        (lo, hi)
+    }
+
+    /// Selle limiter of eight values (as `advect::selle_limit`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn selle(n: __m256, h: __m256, tilde: __m256, lo: __m256, hi: __m256) -> __m256 {
+        let mc = _mm256_add_ps(h, _mm256_mul_ps(_mm256_set1_ps(0.5), _mm256_sub_ps(n, tilde)));
+        let bad = _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(mc, lo), _mm256_cmp_ps::<_CMP_GT_OQ>(mc, hi));
+        let v = _mm256_blendv_ps(mc, h, bad);
+        _mm256_min_ps(_mm256_max_ps(v, lo), hi)
+    }
+
+    /// See `super::pair_hat8`.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn pair_hat8(
+        st: &Stencil,
+        a: &[f32],
+        b: &[f32],
+        g: &[[f32; LANES]; 3],
+        ha: &mut [f32],
+        hb: &mut [f32],
+        ba: &mut [[f32; 2]],
+        bb: &mut [[f32; 2]],
+    ) -> bool {
+        let Some((q, t)) = inner_cells(st, g) else { return false };
+        // SAFETY: every cell is inside the array (inner_cells); output lengths checked by the caller.
+        unsafe {
+            let (ca, cb) = (gather(st, a, q), gather(st, b, q));
+            let ((alo, ahi), (blo, bhi)) = (min_max(&ca), min_max(&cb));
+            store_pairs(ba, alo, ahi);
+            store_pairs(bb, blo, bhi);
+            _mm256_storeu_ps(ha.as_mut_ptr(), lerp8(&ca, &t));
+            _mm256_storeu_ps(hb.as_mut_ptr(), lerp8(&cb, &t));
+        }
+        true
+    }
+
+    /// See `super::pair_correct8`.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn pair_correct8(
+        st: &Stencil,
+        hat_a: &[f32],
+        hat_b: &[f32],
+        g: &[[f32; LANES]; 3],
+        n: [&[f32]; 2],
+        h: [&[f32]; 2],
+        bnd: [&[[f32; 2]]; 2],
+        out: [&mut [f32]; 2],
+    ) -> bool {
+        let Some((q, t)) = inner_cells(st, g) else { return false };
+        // SAFETY: as in `pair_hat8`.
+        unsafe {
+            let ((alo, ahi), (blo, bhi)) = (load_pairs(bnd[0]), load_pairs(bnd[1]));
+            let quiet = _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(alo, ahi), _mm256_cmp_ps::<_CMP_EQ_OQ>(blo, bhi));
+            let ta = lerp8(&gather(st, hat_a, q), &t);
+            let tb = lerp8(&gather(st, hat_b, q), &t);
+            let va = selle(load(n[0], 0), load(h[0], 0), ta, alo, ahi);
+            let vb = selle(load(n[1], 0), load(h[1], 0), tb, blo, bhi);
+            let [oa, ob] = out;
+            _mm256_storeu_ps(oa.as_mut_ptr(), _mm256_blendv_ps(va, alo, quiet));
+            _mm256_storeu_ps(ob.as_mut_ptr(), _mm256_blendv_ps(vb, blo, quiet));
+        }
+        true
+    }
+
+    /// See `super::face_points8`: g = v ∓ 0.5·(a + b), v = (i0 + lane, j, k).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn face_points8(
+        a: &[glam::Vec3A],
+        b: &[glam::Vec3A],
+        v: [f32; 3],
+        back: bool,
+        g: &mut [[f32; LANES]; 3],
+    ) {
+        // SAFETY: a, b hold LANES values (caller); g[·] holds LANES floats.
+        unsafe {
+            let (pa, pb) = (a.as_ptr() as *const f32, b.as_ptr() as *const f32);
+            let half = _mm256_set1_ps(0.5);
+            let d = [0, 8, 16, 24]
+                .map(|o| _mm256_mul_ps(half, _mm256_add_ps(_mm256_loadu_ps(pa.add(o)), _mm256_loadu_ps(pb.add(o)))));
+            let p0 = _mm256_permute2f128_ps::<0x20>(d[0], d[2]);
+            let p1 = _mm256_permute2f128_ps::<0x31>(d[0], d[2]);
+            let p2 = _mm256_permute2f128_ps::<0x20>(d[1], d[3]);
+            let p3 = _mm256_permute2f128_ps::<0x31>(d[1], d[3]);
+            let (t0, t1) = (_mm256_unpacklo_ps(p0, p1), _mm256_unpackhi_ps(p0, p1));
+            let (t2, t3) = (_mm256_unpacklo_ps(p2, p3), _mm256_unpackhi_ps(p2, p3));
+            let x = _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2);
+            let y = _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2);
+            let z = _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3);
+            let iota = _mm256_cvtepi32_ps(_mm256_add_epi32(
+                _mm256_set1_epi32(v[0] as i32),
+                _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+            ));
+            let c = [iota, _mm256_set1_ps(v[1]), _mm256_set1_ps(v[2])];
+            for (axis, dv) in [x, y, z].into_iter().enumerate() {
+                let r = if back { _mm256_sub_ps(c[axis], dv) } else { _mm256_add_ps(c[axis], dv) };
+                _mm256_storeu_ps(g[axis].as_mut_ptr(), r);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::grid::Dims;
+
+    /// Deterministic pseudo-random numbers in [0, 1).
+    fn rng(seed: &mut u64) -> f32 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn simd_rows_match_the_scalar_reference_bit_for_bit() {
+        let d = Dims::new(13, 7, 5);
+        let st = Stencil::new(d);
+        let mut seed = 7u64;
+        let f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
+        let hat_f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
+        // Points inside, outside (clamped), on the last sample, and NaN.
+        let n = 8 * 9 + 5;
+        let coord = |seed: &mut u64, m: usize| rng(seed) * (m as f32 + 4.0) - 2.0;
+        let mut gx: Vec<f32> = (0..n).map(|_| coord(&mut seed, d.nx)).collect();
+        let gy: Vec<f32> = (0..n).map(|_| coord(&mut seed, d.ny)).collect();
+        let gz: Vec<f32> = (0..n).map(|_| coord(&mut seed, d.nz)).collect();
+        gx[3] = f32::NAN;
+        gx[4] = (d.nx - 1) as f32;
+        let (mut hat, mut bounds) = (vec![0.0; n], vec![[0.0; 2]; n]);
+        hat_row(&st, &f, &gx, &gy, &gz, &mut hat, &mut bounds);
+        let phi_n: Vec<f32> = (0..n).map(|_| rng(&mut seed)).collect();
+        let mut out = vec![0.0; n];
+        correct_row(&st, &hat_f, &gx, &gy, &gz, &phi_n, &hat, &bounds, &mut out);
+        for p in 0..n {
+            let g = Vec3A::new(gx[p], gy[p], gz[p]);
+            let (h, b) = hat_one(&st, &f, g);
+            assert_eq!((h.to_bits(), b.map(f32::to_bits)), (hat[p].to_bits(), bounds[p].map(f32::to_bits)), "hat {p}");
+            let (q, t) = st.clamped_cell(g);
+            let o = selle_limit(phi_n[p], h, lerp8a(&st.gather(&hat_f, q), t), b[0], b[1]);
+            assert_eq!(o.to_bits(), out[p].to_bits(), "corrected {p}");
+        }
+        println!("SIMD path: {}", simd_enabled());
+    }
+}
