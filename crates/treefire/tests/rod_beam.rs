@@ -4,29 +4,12 @@
 //! untwisting, and energy that does not grow without forces.
 
 use treefire::glam::{Quat, Vec3};
-use treefire::params::{RodParams, SimulationParams};
-use treefire::rod::{stiffness, RodRestState, RodState};
-use treefire::tree::{RawTree, TreeGraph, TreeNode};
+use treefire::params::RodParams;
+use treefire::rod::{stiffness, RodState};
 
-const RHO: f32 = 800.0;
+mod rod_support;
 
-/// A straight rod of `n` elements from the origin along `dir`.
-fn rod(len: f32, r: f32, n: usize, dir: Vec3, params: &RodParams) -> RodState {
-    let nodes = (0..=n).map(|i| TreeNode { position: dir * (len * i as f32 / n as f32), radius: r }).collect();
-    let parents = (0..=n).map(|i| i.checked_sub(1)).collect();
-    let graph = TreeGraph::from_parents(RawTree { nodes, parents, leaves: vec![] }).unwrap().graph;
-    let mut s = RodState::new(&RodRestState::from_tree(&graph, RHO), params, RHO);
-    s.ground.enabled = false;
-    s
-}
-
-fn dt() -> f32 {
-    SimulationParams::default().dt
-}
-
-fn g() -> Vec3 {
-    Vec3::new(0.0, -SimulationParams::default().gravity, 0.0)
-}
+use rod_support::{dt, g, rod, RHO};
 
 /// (length, radius) of the test beams: a 1 m branch of 1 cm radius and a 2 m one of 1.5 cm.
 const BEAMS: [(f32, f32); 2] = [(1.0, 0.01), (2.0, 0.015)];

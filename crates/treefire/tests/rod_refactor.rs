@@ -3,29 +3,16 @@
 //! and keeping it does not change a swinging beam's motion measurably.
 
 use treefire::glam::{Quat, Vec3};
-use treefire::params::{RodParams, SimulationParams};
-use treefire::rod::{RodRestState, RodState};
-use treefire::tree::{RawTree, TreeGraph, TreeNode};
+use treefire::params::RodParams;
+use treefire::rod::RodState;
 
-const RHO: f32 = 800.0;
+mod rod_support;
+
+use rod_support::{dt, g, rod};
 
 /// A horizontal 1 m rod of radius 1 cm, 20 elements, no ground.
 fn beam(params: &RodParams) -> RodState {
-    let n: usize = 20;
-    let nodes = (0..=n).map(|i| TreeNode { position: Vec3::X * (i as f32 / n as f32), radius: 0.01 }).collect();
-    let parents = (0..=n).map(|i| i.checked_sub(1)).collect();
-    let graph = TreeGraph::from_parents(RawTree { nodes, parents, leaves: vec![] }).unwrap().graph;
-    let mut s = RodState::new(&RodRestState::from_tree(&graph, RHO), params, RHO);
-    s.ground.enabled = false;
-    s
-}
-
-fn dt() -> f32 {
-    SimulationParams::default().dt
-}
-
-fn g() -> Vec3 {
-    Vec3::new(0.0, -SimulationParams::default().gravity, 0.0)
+    rod(1.0, 0.01, 20, Vec3::X, params)
 }
 
 #[test]
