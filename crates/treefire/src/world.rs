@@ -6,7 +6,7 @@ use std::time::Instant;
 
 mod checkpoint_state;
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 
 use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
@@ -63,6 +63,10 @@ pub struct BurningTree {
     h_off: Vec<f32>,
     around: VertexTriangles,
     exposure_next: Vec<f32>,
+    /// Per rod element: rotation since rest (skinning), drag force, joint strain.
+    rotation: Vec<Quat>,
+    elem_drag: Vec<Vec3>,
+    joint_strain: Vec<f32>,
 }
 
 impl BurningTree {
@@ -77,6 +81,7 @@ impl BurningTree {
         let leaf_positions = model.graph.leaves().iter().map(|l| l.position).collect();
         let rod_params = RodParams::default();
         let rods = Self::build_rods(&model, &rod_params, params.rho, SimulationParams::default().gravity);
+        let ne = rods.element_count();
         BurningTree {
             burnt: coupling::burnt_mechanics::BurntMechanics::new(rods.element_count(), rods.particle_count()),
             rods,
@@ -94,6 +99,9 @@ impl BurningTree {
             h_off: vec![0.0; n],
             around: VertexTriangles::new(&model.mesh.triangles, model.mesh.vertex_count()),
             exposure_next: vec![0.0; n],
+            rotation: vec![Quat::IDENTITY; ne],
+            elem_drag: vec![Vec3::ZERO; ne],
+            joint_strain: vec![0.0; ne],
             surface,
             leaves,
             model,
@@ -119,12 +127,14 @@ impl BurningTree {
         let p = &self.rod_params;
         self.burnt.apply(&self.surface, &self.model.mesh.elements, &mut self.rods);
         let air = coupling::air::AirSampler::new(fluid);
-        coupling::drag::apply_drag(&mut self.rods, |x| air.velocity(x), p.air_density, p.drag_coefficient);
+        let (rho, c_d) = (p.air_density, p.drag_coefficient);
+        coupling::drag::apply_drag_with(&mut self.rods, |x| air.velocity(x), rho, c_d, &mut self.elem_drag);
         self.rods.step(dt, Vec3::new(0.0, -gravity, 0.0));
-        self.rods.update_strain(p.strain_unit);
+        self.rods.joint_strains(p.strain_unit, &mut self.joint_strain);
+        self.rods.update_strain_from(&self.joint_strain);
         if p.breaking {
             let sums = (&self.burnt.particle_m[..], &self.burnt.particle_m0[..]);
-            self.rods.break_overstrained(self.params.c_d, p.strain_unit, Some(sums));
+            self.rods.break_overstrained_from(self.params.c_d, &self.joint_strain, Some(sums));
         }
     }
 
@@ -180,11 +190,12 @@ impl BurningTree {
     fn deform(&mut self) {
         let s = &self.surface;
         let mesh = &self.model.mesh;
+        let (rods, rot) = (&self.rods, &mut self.rotation);
         char_deformation::char_offsets(&s.h0, &s.h, &s.h_c, &mut self.h_off);
-        char_deformation::deform(&mesh.skin, &self.around, &self.h_off, &mut self.vertices);
-        coupling::skin::skin_vertices(&mesh.skin, &self.rods, &mut self.vertices);
-        coupling::skin::skin_element_centres(&mesh.elements, &self.rods, &mut self.element_centres);
-        coupling::skin::skin_leaves(&mesh.leaves, &self.rods, &mut self.leaf_positions);
+        coupling::skin::element_rotations(rods, rot);
+        coupling::skin::char_and_skin_vertices(&mesh.skin, &self.around, &self.h_off, rods, rot, &mut self.vertices);
+        coupling::skin::skin_element_centres(&mesh.elements, rods, rot, &mut self.element_centres);
+        coupling::skin::skin_leaves(&mesh.leaves, rods, rot, &mut self.leaf_positions);
     }
 }
 

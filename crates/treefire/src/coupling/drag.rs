@@ -8,6 +8,7 @@
 //! skin friction is neglected), split equally between the two particles.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::rod::RodState;
 
@@ -21,21 +22,44 @@ pub fn cylinder_drag(u_rel: Vec3, axis: Vec3, rho_air: f32, c_d: f32, r: f32, l:
     0.5 * rho_air * c_d * (2.0 * r * l) * u_n.length() * u_n
 }
 
+/// Elements per rayon task in [`apply_drag_with`].
+const DRAG_GRAIN: usize = 1024;
+
 /// Sets `rods.force` to the drag of the air whose velocity at a point is
 /// `air(p)` (m s⁻¹), with air density `rho_air` and drag coefficient `c_d`.
 /// A closure so that tests can prescribe a wind without a fluid solver.
-pub fn apply_drag(rods: &mut RodState, air: impl Fn(Vec3) -> Vec3, rho_air: f32, c_d: f32) {
+/// Allocates its scratch; the frame step uses [`apply_drag_with`].
+pub fn apply_drag(rods: &mut RodState, air: impl Fn(Vec3) -> Vec3 + Sync, rho_air: f32, c_d: f32) {
+    let mut scratch = vec![Vec3::ZERO; rods.element_count()];
+    apply_drag_with(rods, air, rho_air, c_d, &mut scratch);
+}
+
+/// [`apply_drag`] with a scratch of one force per rod element: the drag of every
+/// element is computed in parallel, then added to its particles in element order
+/// (the same sums as a serial loop).
+pub fn apply_drag_with(
+    rods: &mut RodState,
+    air: impl Fn(Vec3) -> Vec3 + Sync,
+    rho_air: f32,
+    c_d: f32,
+    elem_force: &mut [Vec3],
+) {
     rods.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
     if rho_air == 0.0 || c_d == 0.0 {
         return;
     }
-    for e in 0..rods.element_count() {
-        let (a, b) = (rods.elem_a[e] as usize, rods.elem_b[e] as usize);
-        let centre = 0.5 * (rods.x[a] + rods.x[b]);
-        let v = 0.5 * (rods.v[a] + rods.v[b]);
-        let axis = (rods.x[b] - rods.x[a]).normalize_or_zero();
-        let f = cylinder_drag(air(centre) - v, axis, rho_air, c_d, rods.elem_radius[e], rods.rest_length[e]);
+    let n = rods.element_count();
+    let r: &RodState = rods;
+    elem_force[..n].par_iter_mut().enumerate().with_min_len(DRAG_GRAIN).for_each(|(e, out)| {
+        let (a, b) = (r.elem_a[e] as usize, r.elem_b[e] as usize);
+        let centre = 0.5 * (r.x[a] + r.x[b]);
+        let v = 0.5 * (r.v[a] + r.v[b]);
+        let axis = (r.x[b] - r.x[a]).normalize_or_zero();
+        *out = cylinder_drag(air(centre) - v, axis, rho_air, c_d, r.elem_radius[e], r.rest_length[e]);
+    });
+    for (e, &f) in elem_force[..n].iter().enumerate() {
         if f.is_finite() {
+            let (a, b) = (rods.elem_a[e] as usize, rods.elem_b[e] as usize);
             rods.force[a] += 0.5 * f;
             rods.force[b] += 0.5 * f;
         }

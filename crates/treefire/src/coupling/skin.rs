@@ -8,43 +8,75 @@
 //! joint broke move rigidly with its child particle b (the element falls with
 //! the detached part).
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use rayon::prelude::*;
 
+use crate::mesh::char_deformation::{sunk_position, VertexTriangles};
 use crate::mesh::{LeafAttachments, Skinning, SurfaceElements};
 use crate::rod::RodState;
 
-/// Skins `vertices` (holding the char-deformed rest positions) in place.
-pub fn skin_vertices(skin: &Skinning, rods: &RodState, vertices: &mut [Vec3]) {
-    vertices.par_iter_mut().enumerate().with_min_len(4096).for_each(|(v, out)| {
+/// Items per rayon task in the skinning loops.
+const SKIN_GRAIN: usize = 8192;
+
+/// `out[e]` = R_e = q_e·q̄0_e ([`RodState::rotation`]) of every rod element, computed
+/// once per frame so that the vertices, centres and leaves of an element share it.
+pub fn element_rotations(rods: &RodState, out: &mut [Quat]) {
+    out.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(e, r)| *r = rods.rotation(e));
+}
+
+/// One skinned point: rest position `p0` on element `e` (rotation `r`), bound to
+/// particles `[a, b]` with weights `w`.
+#[inline]
+fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2], p0: Vec3) -> Vec3 {
+    let (a, b) = (a as usize, b as usize);
+    if rods.joint_alive[e] {
+        let [wa, wb] = w;
+        wa * (rods.x[a] + r * (p0 - rods.rest_x[a])) + wb * (rods.x[b] + r * (p0 - rods.rest_x[b]))
+    } else {
+        rods.x[b] + r * (p0 - rods.rest_x[b])
+    }
+}
+
+/// Skins `vertices` (holding the char-deformed rest positions) in place;
+/// `rot` from [`element_rotations`].
+pub fn skin_vertices(skin: &Skinning, rods: &RodState, rot: &[Quat], vertices: &mut [Vec3]) {
+    vertices.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, out)| {
         let e = skin.element[v] as usize;
-        let r = rods.rotation(e);
-        let p0 = *out;
-        let [a, b] = skin.particle[v];
-        let (a, b) = (a as usize, b as usize);
-        *out = if rods.joint_alive[e] {
-            let [wa, wb] = skin.weight[v];
-            wa * (rods.x[a] + r * (p0 - rods.rest_x[a])) + wb * (rods.x[b] + r * (p0 - rods.rest_x[b]))
-        } else {
-            rods.x[b] + r * (p0 - rods.rest_x[b])
-        };
+        *out = skin_point(rods, rot[e], e, skin.particle[v], skin.weight[v], *out);
+    });
+}
+
+/// Char deformation ([P17] Eq. 14, [`crate::mesh::char_deformation::deform`]) and
+/// skinning in one pass: `vertices` = the skinned, char-deformed rest positions.
+pub fn char_and_skin_vertices(
+    skin: &Skinning,
+    around: &VertexTriangles,
+    h_off: &[f32],
+    rods: &RodState,
+    rot: &[Quat],
+    vertices: &mut [Vec3],
+) {
+    vertices.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, out)| {
+        let e = skin.element[v] as usize;
+        let p0 = sunk_position(skin, around, h_off, v);
+        *out = skin_point(rods, rot[e], e, skin.particle[v], skin.weight[v], p0);
     });
 }
 
 /// Surface-element centres: rigid with their element, about their nearest particle.
-pub fn skin_element_centres(elements: &SurfaceElements, rods: &RodState, out: &mut [Vec3]) {
-    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, o)| {
+pub fn skin_element_centres(elements: &SurfaceElements, rods: &RodState, rot: &[Quat], out: &mut [Vec3]) {
+    out.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(i, o)| {
         let e = elements.element[i] as usize;
         let p = if rods.joint_alive[e] { elements.particle[i] as usize } else { rods.elem_b[e] as usize };
-        *o = rods.x[p] + rods.rotation(e) * (elements.centre[i] - rods.rest_x[p]);
+        *o = rods.x[p] + rot[e] * (elements.centre[i] - rods.rest_x[p]);
     });
 }
 
 /// Leaf centres: their particle plus the rest offset turned with their element.
-pub fn skin_leaves(leaves: &LeafAttachments, rods: &RodState, out: &mut [Vec3]) {
-    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, o)| {
+pub fn skin_leaves(leaves: &LeafAttachments, rods: &RodState, rot: &[Quat], out: &mut [Vec3]) {
+    out.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(i, o)| {
         let p = leaves.particle[i] as usize;
         let e = leaves.element[i] as usize;
-        *o = rods.x[p] + rods.rotation(e) * leaves.rest_offset[i];
+        *o = rods.x[p] + rot[e] * leaves.rest_offset[i];
     });
 }

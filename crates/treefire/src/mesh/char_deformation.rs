@@ -63,16 +63,17 @@ impl VertexTriangles {
 /// depth to the axis ([P17] §6.3.1: "a vertex never moves further than to its
 /// projection point on the branch").
 pub fn deform(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], out: &mut [Vec3]) {
-    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(v, o)| {
-        let tris = around.of(v);
-        let mean = if tris.is_empty() {
-            0.0
-        } else {
-            tris.iter().map(|&t| h_off[t as usize]).sum::<f32>() / tris.len() as f32
-        };
-        let sink = mean.min(MAX_SINK_FRACTION * skin.rest_depth[v]);
-        *o = skin.rest_position[v] - skin.rest_normal[v] * sink;
-    });
+    out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(v, o)| *o = sunk_position(skin, around, h_off, v));
+}
+
+/// Rest position of vertex `v` after the char deformation of [`deform`].
+#[inline]
+pub fn sunk_position(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], v: usize) -> Vec3 {
+    let tris = around.of(v);
+    let mean =
+        if tris.is_empty() { 0.0 } else { tris.iter().map(|&t| h_off[t as usize]).sum::<f32>() / tris.len() as f32 };
+    let sink = mean.min(MAX_SINK_FRACTION * skin.rest_depth[v]);
+    skin.rest_position[v] - skin.rest_normal[v] * sink
 }
 
 #[cfg(test)]

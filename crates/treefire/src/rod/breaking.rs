@@ -10,7 +10,12 @@
 //! joints at it. A joint breaks when its strain exceeds ε_max of the particle
 //! ([P17] Eq. 15); the element and its subtree then fall free.
 
+use rayon::prelude::*;
+
 use super::RodState;
+
+/// Elements per rayon task in [`RodState::joint_strains`].
+const STRAIN_GRAIN: usize = 2048;
 
 /// [P17] Eq. 15: ε_max = c_d/d · (1 − (ΣM0 − ΣM)/ΣM0) = c_d/d · ΣM/ΣM0.
 ///
@@ -46,11 +51,24 @@ impl RodState {
         ss.max(bt)
     }
 
+    /// `out[e]` = [`RodState::joint_strain`]`(e) / unit` for every element, in parallel:
+    /// computed once per frame and shared by [`RodState::update_strain_from`] and
+    /// [`RodState::break_overstrained_from`] (breaking joint e changes only e's own strain).
+    pub fn joint_strains(&self, unit: f32, out: &mut [f32]) {
+        out.par_iter_mut().enumerate().with_min_len(STRAIN_GRAIN).for_each(|(e, s)| *s = self.joint_strain(e) / unit);
+    }
+
     /// Fills [`RodState::strain`]: per particle, the largest joint strain at it, in units of `unit`.
     pub fn update_strain(&mut self, unit: f32) {
+        let mut joint = vec![0.0; self.element_count()];
+        self.joint_strains(unit, &mut joint);
+        self.update_strain_from(&joint);
+    }
+
+    /// [`RodState::update_strain`] from the joint strains of [`RodState::joint_strains`].
+    pub fn update_strain_from(&mut self, joint: &[f32]) {
         self.strain.iter_mut().for_each(|s| *s = 0.0);
-        for e in 0..self.element_count() {
-            let s = self.joint_strain(e) / unit;
+        for (e, &s) in joint.iter().enumerate().take(self.element_count()) {
             let a = self.elem_a[e] as usize;
             self.strain[a] = self.strain[a].max(s);
         }
@@ -60,8 +78,16 @@ impl RodState {
     /// particle ([P17] Eq. 15). `mass`, `mass0` are ΣM and ΣM0 of each particle's
     /// surface elements (`None`: unburnt). Returns the number of joints broken.
     pub fn break_overstrained(&mut self, c_d: f32, unit: f32, mass: Option<(&[f32], &[f32])>) -> usize {
+        let mut joint = vec![0.0; self.element_count()];
+        self.joint_strains(unit, &mut joint);
+        self.break_overstrained_from(c_d, &joint, mass)
+    }
+
+    /// [`RodState::break_overstrained`] from the joint strains of [`RodState::joint_strains`]
+    /// (already in units of the strain unit).
+    pub fn break_overstrained_from(&mut self, c_d: f32, joint: &[f32], mass: Option<(&[f32], &[f32])>) -> usize {
         let mut count = 0;
-        for e in 0..self.element_count() {
+        for (e, &s) in joint.iter().enumerate().take(self.element_count()) {
             if !self.joint_alive[e] {
                 continue;
             }
@@ -71,7 +97,7 @@ impl RodState {
             // thickest branch at the particle: at a fork a thin twig must not be judged
             // by the trunk's ε_max.
             let eps_max = max_strain(c_d, 2.0 * self.elem_radius[e], m, m0);
-            if self.joint_strain(e) / unit > eps_max {
+            if s > eps_max {
                 self.break_joint(e);
                 count += 1;
             }
