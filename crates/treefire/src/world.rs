@@ -83,7 +83,7 @@ impl BurningTree {
         let rods = Self::build_rods(&model, &rod_params, params.rho, SimulationParams::default().gravity);
         let ne = rods.element_count();
         BurningTree {
-            burnt: coupling::burnt_mechanics::BurntMechanics::new(rods.element_count(), rods.particle_count()),
+            burnt: coupling::burnt_mechanics::BurntMechanics::new(el, ne, rods.particle_count()),
             rods,
             rod_params,
             vertices: model.mesh.skin.rest_position.clone(),

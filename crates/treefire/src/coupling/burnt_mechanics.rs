@@ -9,17 +9,58 @@
 //!
 //! Per particle, ΣM and ΣM0 of the surface elements nearest to it feed [P17] Eq. 15.
 
+use rayon::prelude::*;
+
 use crate::combustion::SurfaceState;
 use crate::mesh::{ElementKind, SurfaceElements};
 use crate::rod::RodState;
 
+/// Rod elements or particles per rayon task.
+const GRAIN: usize = 1024;
+
+/// Which surface elements belong to each rod element or particle (CSR, ascending),
+/// so that every sum is gathered in the order of a serial loop over the surface.
+#[derive(Debug, Clone, Default)]
+struct Groups {
+    start: Vec<u32>,
+    item: Vec<u32>,
+}
+
+impl Groups {
+    /// Surface element i goes to group `key[i]` when `keep(i)`.
+    fn new(key: &[u32], groups: usize, keep: impl Fn(usize) -> bool) -> Self {
+        let mut start = vec![0u32; groups + 1];
+        for (i, &k) in key.iter().enumerate() {
+            if keep(i) && (k as usize) < groups {
+                start[k as usize + 1] += 1;
+            }
+        }
+        for g in 0..groups {
+            start[g + 1] += start[g];
+        }
+        let mut fill = start.clone();
+        let mut item = vec![0u32; start[groups] as usize];
+        for (i, &k) in key.iter().enumerate() {
+            if keep(i) && (k as usize) < groups {
+                item[fill[k as usize] as usize] = i as u32;
+                fill[k as usize] += 1;
+            }
+        }
+        Groups { start, item }
+    }
+
+    fn of(&self, g: usize) -> &[u32] {
+        &self.item[self.start[g] as usize..self.start[g + 1] as usize]
+    }
+}
+
 /// Scratch and per-particle sums, allocated once per tree.
 #[derive(Debug, Clone, Default)]
 pub struct BurntMechanics {
-    sum_m: Vec<f64>,
-    sum_m0: Vec<f64>,
-    sum_loss: Vec<f64>,
-    sum_a0: Vec<f64>,
+    /// Lateral surface elements of each rod element.
+    by_element: Groups,
+    /// Surface elements of each particle.
+    by_particle: Groups,
     radius: Vec<f32>,
     mass: Vec<f32>,
     /// ΣM of each particle's surface elements, kg.
@@ -29,13 +70,11 @@ pub struct BurntMechanics {
 }
 
 impl BurntMechanics {
-    /// Buffers for `elements` rod elements and `particles` particles.
-    pub fn new(elements: usize, particles: usize) -> Self {
+    /// Buffers for the surface elements `surface`, `elements` rod elements and `particles` particles.
+    pub fn new(surface: &SurfaceElements, elements: usize, particles: usize) -> Self {
         BurntMechanics {
-            sum_m: vec![0.0; elements],
-            sum_m0: vec![0.0; elements],
-            sum_loss: vec![0.0; elements],
-            sum_a0: vec![0.0; elements],
+            by_element: Groups::new(&surface.element, elements, |i| surface.kind[i] == ElementKind::Lateral),
+            by_particle: Groups::new(&surface.particle, particles, |_| true),
             radius: vec![0.0; elements],
             mass: vec![0.0; elements],
             particle_m: vec![0.0; particles],
@@ -43,34 +82,39 @@ impl BurntMechanics {
         }
     }
 
-    /// Updates the rods' element radii and masses from the surface state.
-    pub fn apply(&mut self, surface: &SurfaceState, elements: &SurfaceElements, rods: &mut RodState) {
-        for v in [&mut self.sum_m, &mut self.sum_m0, &mut self.sum_loss, &mut self.sum_a0] {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
-        self.particle_m.iter_mut().for_each(|x| *x = 0.0);
-        self.particle_m0.iter_mut().for_each(|x| *x = 0.0);
-        for i in 0..elements.len() {
-            let e = elements.element[i] as usize;
-            let p = elements.particle[i] as usize;
-            let (m, m0) = (surface.m[i], surface.m0[i]);
-            self.particle_m[p] += m;
-            self.particle_m0[p] += m0;
-            if elements.kind[i] == ElementKind::Lateral {
-                self.sum_m[e] += m as f64;
-                self.sum_m0[e] += m0 as f64;
-                let a0 = surface.a0[i] as f64;
-                self.sum_loss[e] += a0 * (surface.h0[i] - surface.h[i]).max(0.0) as f64;
-                self.sum_a0[e] += a0;
-            }
-        }
-        for e in 0..rods.element_count() {
-            let (r0, m0) = (rods.rest_radius[e], rods.rest_elem_mass[e]);
-            let loss = if self.sum_a0[e] > 0.0 { (self.sum_loss[e] / self.sum_a0[e]) as f32 } else { 0.0 };
-            let frac = if self.sum_m0[e] > 0.0 { (self.sum_m[e] / self.sum_m0[e]) as f32 } else { 1.0 };
-            self.radius[e] = remaining_radius(r0, loss);
-            self.mass[e] = m0 * frac;
-        }
+    /// Updates the rods' element radii and masses from the surface state
+    /// (`elements` must be the surface elements given to [`BurntMechanics::new`]).
+    pub fn apply(&mut self, surface: &SurfaceState, _elements: &SurfaceElements, rods: &mut RodState) {
+        let by_particle = &self.by_particle;
+        (&mut self.particle_m[..], &mut self.particle_m0[..]).into_par_iter().enumerate().with_min_len(GRAIN).for_each(
+            |(p, (pm, pm0))| {
+                let (mut m, mut m0) = (0.0f32, 0.0f32);
+                for &i in by_particle.of(p) {
+                    m += surface.m[i as usize];
+                    m0 += surface.m0[i as usize];
+                }
+                (*pm, *pm0) = (m, m0);
+            },
+        );
+        let (by_element, r): (&Groups, &RodState) = (&self.by_element, rods);
+        (&mut self.radius[..], &mut self.mass[..]).into_par_iter().enumerate().with_min_len(GRAIN).for_each(
+            |(e, (radius, mass))| {
+                let (mut sm, mut sm0, mut loss, mut sa0) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+                for &i in by_element.of(e) {
+                    let i = i as usize;
+                    sm += surface.m[i] as f64;
+                    sm0 += surface.m0[i] as f64;
+                    let a0 = surface.a0[i] as f64;
+                    loss += a0 * (surface.h0[i] - surface.h[i]).max(0.0) as f64;
+                    sa0 += a0;
+                }
+                let (r0, m0) = (r.rest_radius[e], r.rest_elem_mass[e]);
+                let loss = if sa0 > 0.0 { (loss / sa0) as f32 } else { 0.0 };
+                let frac = if sm0 > 0.0 { (sm / sm0) as f32 } else { 1.0 };
+                *radius = remaining_radius(r0, loss);
+                *mass = m0 * frac;
+            },
+        );
         rods.set_burnt(&self.radius, &self.mass);
     }
 }
