@@ -9,6 +9,7 @@ use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::grid::Dims;
+use super::simd::with_avx2;
 use super::velocity::MacVelocity;
 
 /// Buoyancy acceleration along +Y, m s⁻² (Fedkiw 2001 Eq. 8):
@@ -65,31 +66,57 @@ impl ForceScratch {
     }
 }
 
+/// Averages row `j` of fine z-slab `k` of a scalar field at `up`× resolution
+/// into the velocity row `o` (sum of the up² fine rows' cell groups, then × w).
+#[inline(always)]
+fn downsample_row(fine: &[f32], fd: Dims, up: usize, o: &mut [f32], j: usize, k: usize, w: f32) {
+    let nx = o.len();
+    o.fill(0.0);
+    for c in 0..up {
+        for b in 0..up {
+            let r = fd.idx(0, j * up + b, k * up + c);
+            let row = &fine[r..r + nx * up];
+            if up == 2 {
+                for (o, p) in o.iter_mut().zip(row.chunks_exact(2)) {
+                    *o += p[0] + p[1];
+                }
+            } else {
+                for (o, p) in o.iter_mut().zip(row.chunks_exact(up)) {
+                    *o += p.iter().sum::<f32>();
+                }
+            }
+        }
+    }
+    o.iter_mut().for_each(|v| *v *= w);
+}
+
 /// Averages a scalar field at `up`× resolution down to the velocity cells.
 pub fn downsample(fine: &[f32], fd: Dims, up: usize, out: &mut [f32], d: Dims) {
     let w = 1.0 / (up * up * up) as f32;
     out[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        for j in 0..d.ny {
-            let o = &mut slab[j * d.nx..(j + 1) * d.nx];
-            o.fill(0.0);
-            for c in 0..up {
-                for b in 0..up {
-                    let r = fd.idx(0, j * up + b, k * up + c);
-                    let row = &fine[r..r + d.nx * up];
-                    if up == 2 {
-                        for (o, p) in o.iter_mut().zip(row.chunks_exact(2)) {
-                            *o += p[0] + p[1];
-                        }
-                    } else {
-                        for (o, p) in o.iter_mut().zip(row.chunks_exact(up)) {
-                            *o += p.iter().sum::<f32>();
-                        }
-                    }
-                }
+        with_avx2(|| {
+            for j in 0..d.ny {
+                downsample_row(fine, fd, up, &mut slab[j * d.nx..(j + 1) * d.nx], j, k, w);
             }
-            o.iter_mut().for_each(|v| *v *= w);
-        }
+        })
     });
+}
+
+/// [`downsample`] of two fields (T and S) in one parallel pass; the same
+/// operations per field, so bit-identical to two calls.
+pub fn downsample_pair(fine: [&[f32]; 2], fd: Dims, up: usize, out: [&mut [f32]; 2], d: Dims) {
+    let w = 1.0 / (up * up * up) as f32;
+    let [oa, ob] = out;
+    oa[..d.len()].par_chunks_mut(d.slab()).zip(ob[..d.len()].par_chunks_mut(d.slab())).enumerate().for_each(
+        |(k, (sa, sb))| {
+            with_avx2(|| {
+                for j in 0..d.ny {
+                    downsample_row(fine[0], fd, up, &mut sa[j * d.nx..(j + 1) * d.nx], j, k, w);
+                    downsample_row(fine[1], fd, up, &mut sb[j * d.nx..(j + 1) * d.nx], j, k, w);
+                }
+            })
+        },
+    );
 }
 
 /// Parameters of [`add_forces`].
@@ -134,82 +161,149 @@ pub fn add_forces(
     s: &mut ForceScratch,
 ) {
     let inv2h = 0.5 / dx;
-    let nx = d.nx;
     if c.epsilon > 0.0 {
         // ω = ∇ × u by central differences (one-sided via clamping at the walls).
-        s.omega.par_chunks_mut(d.slab()).zip(s.omega_mag.par_chunks_mut(d.slab())).enumerate().for_each(
-            |(k, (om, mag))| {
-                for j in 0..d.ny {
-                    let [row, ym, yp, zm, zp] = nb_rows(centred, d, j, k);
-                    for i in 0..nx {
-                        let (xm, xp) = (row[i.saturating_sub(1)], row[(i + 1).min(nx - 1)]);
-                        let w = Vec3::new(
-                            (yp[i].z - ym[i].z) - (zp[i].y - zm[i].y),
-                            (zp[i].x - zm[i].x) - (xp.z - xm.z),
-                            (xp.y - xm.y) - (yp[i].x - ym[i].x),
-                        ) * inv2h;
-                        om[i + nx * j] = w.to_array();
-                        mag[i + nx * j] = w.length();
-                    }
-                }
-            },
-        );
+        s.omega
+            .par_chunks_mut(d.slab())
+            .zip(s.omega_mag.par_chunks_mut(d.slab()))
+            .enumerate()
+            .for_each(|(k, (om, mag))| with_avx2(|| vorticity_slab(centred, d, k, inv2h, om, mag)));
     }
     let (omega, mag, ct, cs) = (&s.omega, &s.omega_mag, &s.coarse_t, &s.coarse_s);
-    s.force.par_chunks_mut(d.slab()).enumerate().for_each(|(k, fs)| {
-        for j in 0..d.ny {
-            let g0 = d.idx(0, j, k);
-            let (ctr, csr) = (&ct[g0..g0 + nx], &cs[g0..g0 + nx]);
-            let out = &mut fs[nx * j..nx * (j + 1)];
-            if c.epsilon > 0.0 {
-                let [row, ym, yp, zm, zp] = nb_rows(mag, d, j, k);
-                let om = &omega[g0..g0 + nx];
-                for i in 0..nx {
-                    let gm =
-                        Vec3::new(row[(i + 1).min(nx - 1)] - row[i.saturating_sub(1)], yp[i] - ym[i], zp[i] - zm[i])
-                            * inv2h;
-                    let f = confinement(c.epsilon, dx, gm, Vec3::from(om[i]))
-                        + Vec3::new(0.0, buoyancy(c.alpha_s, csr[i], c.beta, ctr[i]), 0.0);
-                    out[i] = f.to_array();
-                }
-            } else {
-                for i in 0..nx {
-                    out[i] = [0.0, buoyancy(c.alpha_s, csr[i], c.beta, ctr[i]), 0.0];
-                }
+    s.force
+        .par_chunks_mut(d.slab())
+        .enumerate()
+        .for_each(|(k, fs)| with_avx2(|| force_slab(omega, mag, ct, cs, d, k, dx, inv2h, c, fs)));
+    face_update(vel, &s.force, d, dt, damping_factor(c.damping, dt));
+}
+
+/// ω = ∇ × u (times 1/(2h) = `inv2h`) from the six neighbours of a cell, and |ω|.
+#[inline(always)]
+fn vorticity_cell(xm: Vec3A, xp: Vec3A, ym: Vec3A, yp: Vec3A, zm: Vec3A, zp: Vec3A, inv2h: f32) -> ([f32; 3], f32) {
+    let w =
+        Vec3::new((yp.z - ym.z) - (zp.y - zm.y), (zp.x - zm.x) - (xp.z - xm.z), (xp.y - xm.y) - (yp.x - ym.x)) * inv2h;
+    (w.to_array(), w.length())
+}
+
+/// ω = ∇ × u and |ω| on z-slab `k` (central differences, clamped at the walls).
+/// The interior of each row runs on shifted slices (no clamping, so it
+/// vectorises); the same cell function everywhere.
+#[inline(always)]
+fn vorticity_slab(centred: &[Vec3A], d: Dims, k: usize, inv2h: f32, om: &mut [[f32; 3]], mag: &mut [f32]) {
+    let nx = d.nx;
+    for j in 0..d.ny {
+        let [row, ym, yp, zm, zp] = nb_rows(centred, d, j, k);
+        let (om, mag) = (&mut om[nx * j..nx * (j + 1)], &mut mag[nx * j..nx * (j + 1)]);
+        let edge = |i: usize| {
+            let (xm, xp) = (row[i.saturating_sub(1)], row[(i + 1).min(nx - 1)]);
+            vorticity_cell(xm, xp, ym[i], yp[i], zm[i], zp[i], inv2h)
+        };
+        (om[0], mag[0]) = edge(0);
+        if nx < 2 {
+            continue;
+        }
+        (om[nx - 1], mag[nx - 1]) = edge(nx - 1);
+        let m = nx - 2;
+        let (xl, xr) = (&row[..m], &row[2..]);
+        let (ym, yp, zm, zp) = (&ym[1..=m], &yp[1..=m], &zm[1..=m], &zp[1..=m]);
+        let (om, mag) = (&mut om[1..=m], &mut mag[1..=m]);
+        for i in 0..m {
+            (om[i], mag[i]) = vorticity_cell(xl[i], xr[i], ym[i], yp[i], zm[i], zp[i], inv2h);
+        }
+    }
+}
+
+/// Confinement + buoyancy of one cell from the |ω| differences along x, y, z
+/// (before × 1/(2h)), its ω and its coarse S and ΔT.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn force_cell(
+    gx: f32,
+    gy: f32,
+    gz: f32,
+    om: [f32; 3],
+    s: f32,
+    t: f32,
+    dx: f32,
+    inv2h: f32,
+    c: ForceCoefficients,
+) -> [f32; 3] {
+    let gm = Vec3::new(gx, gy, gz) * inv2h;
+    let f = confinement(c.epsilon, dx, gm, Vec3::from(om)) + Vec3::new(0.0, buoyancy(c.alpha_s, s, c.beta, t), 0.0);
+    f.to_array()
+}
+
+/// Confinement + buoyancy per cell of z-slab `k` into `fs` (interior of
+/// each row on shifted slices, as in [`vorticity_slab`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn force_slab(
+    omega: &[[f32; 3]],
+    mag: &[f32],
+    ct: &[f32],
+    cs: &[f32],
+    d: Dims,
+    k: usize,
+    dx: f32,
+    inv2h: f32,
+    c: ForceCoefficients,
+    fs: &mut [[f32; 3]],
+) {
+    let nx = d.nx;
+    for j in 0..d.ny {
+        let g0 = d.idx(0, j, k);
+        let (ctr, csr) = (&ct[g0..g0 + nx], &cs[g0..g0 + nx]);
+        let out = &mut fs[nx * j..nx * (j + 1)];
+        if c.epsilon > 0.0 {
+            let [row, ym, yp, zm, zp] = nb_rows(mag, d, j, k);
+            let om = &omega[g0..g0 + nx];
+            let edge = |i: usize| {
+                let gx = row[(i + 1).min(nx - 1)] - row[i.saturating_sub(1)];
+                force_cell(gx, yp[i] - ym[i], zp[i] - zm[i], om[i], csr[i], ctr[i], dx, inv2h, c)
+            };
+            out[0] = edge(0);
+            if nx < 2 {
+                continue;
+            }
+            out[nx - 1] = edge(nx - 1);
+            let m = nx - 2;
+            let (xl, xr) = (&row[..m], &row[2..]);
+            let (ym, yp, zm, zp) = (&ym[1..=m], &yp[1..=m], &zm[1..=m], &zp[1..=m]);
+            let (om, csr, ctr, out) = (&om[1..=m], &csr[1..=m], &ctr[1..=m], &mut out[1..=m]);
+            for i in 0..m {
+                out[i] = force_cell(xr[i] - xl[i], yp[i] - ym[i], zp[i] - zm[i], om[i], csr[i], ctr[i], dx, inv2h, c);
+            }
+        } else {
+            for i in 0..nx {
+                out[i] = [0.0, buoyancy(c.alpha_s, csr[i], c.beta, ctr[i]), 0.0];
             }
         }
-    });
-    let damp = damping_factor(c.damping, dt);
-    let force = &s.force;
+    }
+}
+
+/// Adds dt·f averaged onto the faces and damps (e^(−k·dt), `damp`): u-faces
+/// from the cells left and right, v below and above, w behind and in front
+/// (one cell at the walls). v and w run in one pass over the z-slabs.
+fn face_update(vel: &mut MacVelocity, force: &[[f32; 3]], d: Dims, dt: f32, damp: f32) {
+    let nx = d.nx;
     let hdt = 0.5 * dt;
-    // u-faces: average of the cells left and right (one cell at the walls).
     let ud = Dims::new(nx + 1, d.ny, d.nz);
     vel.u.par_chunks_mut(ud.slab()).enumerate().for_each(|(k, slab)| {
-        for j in 0..d.ny {
-            let f = &force[d.idx(0, j, k)..d.idx(0, j, k) + nx];
-            let u = &mut slab[ud.nx * j..ud.nx * (j + 1)];
-            u[0] = (u[0] + dt * f[0][0]) * damp;
-            for i in 1..nx {
-                u[i] = (u[i] + hdt * (f[i - 1][0] + f[i][0])) * damp;
+        with_avx2(|| {
+            for j in 0..d.ny {
+                let f = &force[d.idx(0, j, k)..d.idx(0, j, k) + nx];
+                let u = &mut slab[ud.nx * j..ud.nx * (j + 1)];
+                u[0] = (u[0] + dt * f[0][0]) * damp;
+                for i in 1..nx {
+                    u[i] = (u[i] + hdt * (f[i - 1][0] + f[i][0])) * damp;
+                }
+                u[nx] = (u[nx] + dt * f[nx - 1][0]) * damp;
             }
-            u[nx] = (u[nx] + dt * f[nx - 1][0]) * damp;
-        }
+        })
     });
-    // v-faces: cells below and above.
-    let vd = Dims::new(nx, d.ny + 1, d.nz);
-    vel.v.par_chunks_mut(vd.slab()).enumerate().for_each(|(k, slab)| {
-        for j in 0..=d.ny {
-            let lo = &force[d.idx(0, j.saturating_sub(1).min(d.ny - 1), k)..][..nx];
-            let hi = &force[d.idx(0, j.min(d.ny - 1), k)..][..nx];
-            let v = &mut slab[nx * j..nx * (j + 1)];
-            for i in 0..nx {
-                v[i] = (v[i] + hdt * (lo[i][1] + hi[i][1])) * damp;
-            }
-        }
-    });
-    // w-faces: cells behind and in front.
-    let (klo_max, wd) = (d.nz - 1, Dims::new(nx, d.ny, d.nz + 1));
-    vel.w.par_chunks_mut(wd.slab()).enumerate().for_each(|(k, slab)| {
+    let (vd, wd) = (Dims::new(nx, d.ny + 1, d.nz), Dims::new(nx, d.ny, d.nz + 1));
+    let klo_max = d.nz - 1;
+    let w_slab = |k: usize, slab: &mut [f32]| {
         let (kl, kh) = (k.saturating_sub(1).min(klo_max), k.min(klo_max));
         for j in 0..d.ny {
             let lo = &force[d.idx(0, j, kl)..][..nx];
@@ -219,7 +313,22 @@ pub fn add_forces(
                 w[i] = (w[i] + hdt * (lo[i][2] + hi[i][2])) * damp;
             }
         }
+    };
+    let (w_main, w_last) = vel.w.split_at_mut(d.nz * wd.slab());
+    vel.v.par_chunks_mut(vd.slab()).zip(w_main.par_chunks_mut(wd.slab())).enumerate().for_each(|(k, (vs, ws))| {
+        with_avx2(|| {
+            for j in 0..=d.ny {
+                let lo = &force[d.idx(0, j.saturating_sub(1).min(d.ny - 1), k)..][..nx];
+                let hi = &force[d.idx(0, j.min(d.ny - 1), k)..][..nx];
+                let v = &mut vs[nx * j..nx * (j + 1)];
+                for i in 0..nx {
+                    v[i] = (v[i] + hdt * (lo[i][1] + hi[i][1])) * damp;
+                }
+            }
+            w_slab(k, ws);
+        })
     });
+    with_avx2(|| w_slab(d.nz, &mut w_last[..wd.slab()]));
 }
 
 #[cfg(test)]

@@ -52,6 +52,29 @@ fn cpu_has_avx2() -> bool {
     false
 }
 
+/// Runs `f` (a row or slab loop of plain scalar code) compiled for AVX2 when
+/// [`simd_enabled`], else as is. The source is the same, and the compiler
+/// never contracts mul + add into FMA nor reorders float operations, so both
+/// give bit-identical results; AVX2 only widens the loops it vectorises from
+/// 4 to 8 lanes. `f` should be small and `#[inline(always)]`-friendly (a
+/// closure over one slab) so that it is inlined into the AVX2 function.
+#[inline(always)]
+pub(crate) fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() {
+        // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
+        return unsafe { run_avx2(f) };
+    }
+    f()
+}
+
+/// [`with_avx2`]'s AVX2 body.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
 /// Whether index arithmetic of `st` fits the 32-bit lanes of the gathers.
 fn fits_i32(st: &Stencil, f_len: usize) -> bool {
     f_len < i32::MAX as usize / 2 && st.dims().len() <= f_len

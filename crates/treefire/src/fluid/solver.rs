@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use super::advect::{advect_pair, advect_velocity, AdvectScratch, Layout, TraceVelocity};
 use super::emitter::{apply_emitters, Emitter, EmitterTargets};
-use super::forces::{add_forces, downsample, ForceCoefficients, ForceScratch};
+use super::forces::{add_forces, downsample_pair, ForceCoefficients, ForceScratch};
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
@@ -214,8 +214,8 @@ impl FluidSolver {
         let (d, dx) = (self.domain.dims, self.domain.dx);
         let up = self.domain.upsample;
         let sd = self.domain.scalar_dims();
-        downsample(&self.temp, sd, up, &mut self.forces.coarse_t, d);
-        downsample(&self.smoke, sd, up, &mut self.forces.coarse_s, d);
+        let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
+        downsample_pair([&self.temp, &self.smoke], sd, up, coarse, d);
         if self.params.vorticity > 0.0 {
             centre_velocity(&self.vel, d, &mut self.centred);
         }

@@ -9,6 +9,7 @@
 use rayon::prelude::*;
 
 use super::grid::Dims;
+use super::simd::with_avx2;
 use super::stencil::{row_apply, rows};
 
 /// Largest explicit diffusion number r = α·dt/dx² for the 7-point stencil;
@@ -94,31 +95,35 @@ pub fn scalar_pass(
     match heat_src {
         Some(src) => t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, (out, src))| {
-                for j in 0..d.ny {
-                    let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
-                    if !on(j, k) {
-                        o.copy_from_slice(s);
-                        s.fill(0.0);
-                        continue;
+                with_avx2(|| {
+                    for j in 0..d.ny {
+                        let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
+                        if !on(j, k) {
+                            o.copy_from_slice(s);
+                            s.fill(0.0);
+                            continue;
+                        }
+                        row_apply(o, rows(t_in, d, j, k, zero), zero, op);
+                        for (o, s) in o.iter_mut().zip(s.iter_mut()) {
+                            *o = finish(*o) + *s;
+                            *s = 0.0;
+                        }
                     }
-                    row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                    for (o, s) in o.iter_mut().zip(s.iter_mut()) {
-                        *o = finish(*o) + *s;
-                        *s = 0.0;
-                    }
-                }
+                })
             },
         ),
         None => t_out[..d.len()].par_chunks_mut(slab).enumerate().for_each(|(k, out)| {
-            for j in 0..d.ny {
-                let o = &mut out[j * d.nx..(j + 1) * d.nx];
-                if !on(j, k) {
-                    o.fill(0.0);
-                    continue;
+            with_avx2(|| {
+                for j in 0..d.ny {
+                    let o = &mut out[j * d.nx..(j + 1) * d.nx];
+                    if !on(j, k) {
+                        o.fill(0.0);
+                        continue;
+                    }
+                    row_apply(o, rows(t_in, d, j, k, zero), zero, op);
+                    o.iter_mut().for_each(|v| *v = finish(*v));
                 }
-                row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                o.iter_mut().for_each(|v| *v = finish(*v));
-            }
+            })
         }),
     }
     if let Some((s_in, s_out, src)) = smoke {
@@ -126,21 +131,23 @@ pub fn scalar_pass(
         let flush = |v: f32| if v >= FLUSH_SMOKE { v } else { 0.0 };
         s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, ((o, i), s))| {
-                for j in 0..d.ny {
-                    let r = j * d.nx..(j + 1) * d.nx;
-                    let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);
-                    if on(j, k) {
-                        for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
-                            *o = flush(i + *s);
-                            *s = 0.0;
-                        }
-                    } else {
-                        for (o, s) in o.iter_mut().zip(s.iter_mut()) {
-                            *o = flush(*s);
-                            *s = 0.0;
+                with_avx2(|| {
+                    for j in 0..d.ny {
+                        let r = j * d.nx..(j + 1) * d.nx;
+                        let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);
+                        if on(j, k) {
+                            for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
+                                *o = flush(i + *s);
+                                *s = 0.0;
+                            }
+                        } else {
+                            for (o, s) in o.iter_mut().zip(s.iter_mut()) {
+                                *o = flush(*s);
+                                *s = 0.0;
+                            }
                         }
                     }
-                }
+                })
             },
         );
     }

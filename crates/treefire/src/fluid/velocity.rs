@@ -56,7 +56,7 @@ pub fn all_finite(f: &[f32]) -> bool {
 
 /// The faces around cell row (j, k): u (nx + 1 values), v below and above,
 /// w behind and in front (nx values each).
-#[inline]
+#[inline(always)]
 fn face_rows(vel: &MacVelocity, d: Dims, j: usize, k: usize) -> [&[f32]; 5] {
     let (ud, vd, wd) =
         (Dims::new(d.nx + 1, d.ny, d.nz), Dims::new(d.nx, d.ny + 1, d.nz), Dims::new(d.nx, d.ny, d.nz + 1));
@@ -77,13 +77,15 @@ fn face_rows(vel: &MacVelocity, d: Dims, j: usize, k: usize) -> [&[f32]; 5] {
 /// `Vec3A` per cell (the sampling buffer shared by all advection passes).
 pub fn centre_velocity(vel: &MacVelocity, d: Dims, out: &mut [glam::Vec3A]) {
     out.par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        for j in 0..d.ny {
-            let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
-            let row = &mut slab[j * d.nx..(j + 1) * d.nx];
-            for i in 0..d.nx {
-                row[i] = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
+        super::simd::with_avx2(|| {
+            for j in 0..d.ny {
+                let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
+                let row = &mut slab[j * d.nx..(j + 1) * d.nx];
+                for i in 0..d.nx {
+                    row[i] = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
+                }
             }
-        }
+        })
     });
 }
 
