@@ -99,8 +99,14 @@ pub fn scalar_pass(
                     for j in 0..d.ny {
                         let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
                         if !on(j, k) {
-                            o.copy_from_slice(s);
-                            s.fill(0.0);
+                            // A source row that is all +0.0 (the usual case)
+                            // needs no zeroing: write the zeros only.
+                            if all_zero_bits(s) {
+                                o.fill(0.0);
+                            } else {
+                                o.copy_from_slice(s);
+                                s.fill(0.0);
+                            }
                             continue;
                         }
                         row_apply(o, rows(t_in, d, j, k, zero), zero, op);
@@ -140,6 +146,8 @@ pub fn scalar_pass(
                                 *o = flush(i + *s);
                                 *s = 0.0;
                             }
+                        } else if all_zero_bits(s) {
+                            o.fill(0.0);
                         } else {
                             for (o, s) in o.iter_mut().zip(s.iter_mut()) {
                                 *o = flush(*s);
@@ -151,6 +159,13 @@ pub fn scalar_pass(
             },
         );
     }
+}
+
+/// Whether every value is +0.0 (bit pattern 0), so that copying the row
+/// equals filling it with zeros.
+#[inline(always)]
+fn all_zero_bits(r: &[f32]) -> bool {
+    r.iter().fold(0u32, |a, v| a | v.to_bits()) == 0
 }
 
 #[cfg(test)]
