@@ -421,26 +421,8 @@ impl RodState {
         self.elem_mass.copy_from_slice(&self.fact_mass);
         self.recompute_mechanics();
         let (mut x, mut q) = (self.x.clone(), self.fact_q.clone());
-        self.solver.solve(
-            SolveInput {
-                x: &mut x,
-                q: &mut q,
-                mass: &self.mass,
-                inertia: &self.inertia,
-                elem_a: &self.elem_a,
-                elem_b: &self.elem_b,
-                rest_length: &self.rest_length,
-                parent: &self.parent,
-                ground_q: &self.rest_q,
-                alive: &self.joint_alive,
-                darboux: &self.joint_darboux,
-                ss_alpha: &self.ss_alpha,
-                bt_alpha: &self.bt_alpha,
-                grab: None,
-            },
-            self.fact_inv_h2,
-            true,
-        );
+        let inv_h2 = self.fact_inv_h2;
+        self.direct_solve(&mut x, &mut q, None, inv_h2, true);
         self.elem_radius = radius;
         self.elem_mass = mass;
         self.recompute_mechanics();
@@ -468,10 +450,30 @@ impl RodState {
             self.fact_broken = self.broken.len();
             self.fact_inv_h2 = inv_h2;
         }
+        // The solve reads the rest of the state while it updates x and q.
+        let (mut x, mut q) = (std::mem::take(&mut self.x), std::mem::take(&mut self.q));
+        let grab = self.grab.map(|g| (g.particle as usize - 1, g.target, g.compliance));
+        self.direct_solve(&mut x, &mut q, grab, inv_h2, refactor);
+        (self.x, self.q) = (x, q);
+        self.contacts.project(&mut self.x, &self.radius, &self.inv_mass);
+        self.ground.project(&mut self.x, &self.x_old, &self.rest_x, &self.radius, &self.inv_mass);
+        self.update_velocities(h);
+    }
+
+    /// One direct solve of the constraints over positions `x` and orientations
+    /// `q` with the rest of this state's arrays; `refactor` rebuilds the factorisation.
+    fn direct_solve(
+        &mut self,
+        x: &mut [Vec3],
+        q: &mut [Quat],
+        grab: Option<(usize, Vec3, f32)>,
+        inv_h2: f32,
+        refactor: bool,
+    ) {
         self.solver.solve(
             SolveInput {
-                x: &mut self.x,
-                q: &mut self.q,
+                x,
+                q,
                 mass: &self.mass,
                 inertia: &self.inertia,
                 elem_a: &self.elem_a,
@@ -483,14 +485,11 @@ impl RodState {
                 darboux: &self.joint_darboux,
                 ss_alpha: &self.ss_alpha,
                 bt_alpha: &self.bt_alpha,
-                grab: self.grab.map(|g| (g.particle as usize - 1, g.target, g.compliance)),
+                grab,
             },
             inv_h2,
             refactor,
         );
-        self.contacts.project(&mut self.x, &self.radius, &self.inv_mass);
-        self.ground.project(&mut self.x, &self.x_old, &self.rest_x, &self.radius, &self.inv_mass);
-        self.update_velocities(h);
     }
 
     fn predict(&mut self, h: f32, gravity: Vec3) {
