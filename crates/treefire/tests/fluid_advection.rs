@@ -127,3 +127,70 @@ fn skipping_quiet_tiles_is_exact() {
     assert!(tiled.0.iter().any(|&v| v > 0.0), "blob vanished");
     assert!(tiled == full, "tiled pass differs from the full pass");
 }
+
+/// T and S of a swirl with a strong, varying z flow on an odd-sized grid
+/// (partial tile segments, blobs touching the zero-ghost border), advected
+/// `steps` times with scratch `s` inside a pool of `threads` threads.
+fn swirl_run(mut s: AdvectScratch, threads: usize, dt: f32, steps: usize) -> (Vec<u32>, Vec<u32>, bool) {
+    let d = Dims::new(37, 29, 41);
+    let h = 1.0 / 40.0;
+    let pos = |q: usize| (Vec3::new((q % 37) as f32, ((q / 37) % 29) as f32, (q / (37 * 29)) as f32) + 0.5) * h;
+    // Trace grid at half resolution (as the solver's velocity grid).
+    let vd = Dims::new(19, 15, 21);
+    let vel: Vec<Vec3A> = (0..vd.len())
+        .map(|q| {
+            let p = Vec3::new((q % 19) as f32, ((q / 19) % 15) as f32, (q / (19 * 15)) as f32) * 2.0 * h - 0.5;
+            Vec3A::new(-p.y * 3.0, p.x * 3.0 + 0.2, 1.5 * (6.0 * p.x).sin() - 0.4)
+        })
+        .collect();
+    let blob = |q: usize, c: Vec3, r: f32, v: f32| if (pos(q) - c).length() < r { v } else { 0.0 };
+    let a0: Vec<f32> = (0..d.len()).map(|q| blob(q, Vec3::new(0.3, 0.4, 0.5), 0.12, 2.0)).collect();
+    let b0: Vec<f32> = (0..d.len()).map(|q| blob(q, Vec3::new(0.85, 0.6, 0.05), 0.15, 1.0)).collect();
+    let tv = TraceVelocity::new(&vel, vd, 2.0 * h);
+    let lay = Layout::new(d, h, Vec3::splat(0.5));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let mut fused = true;
+    let (a, b) = pool.install(|| {
+        let (mut a, mut b) = (a0.clone(), b0.clone());
+        let (mut a2, mut b2) = (vec![0.0; d.len()], vec![0.0; d.len()]);
+        for _ in 0..steps {
+            advect_pair(tv, lay, dt, &a, &b, &mut a2, &mut b2, &mut s, true);
+            fused &= s.last_pass_fused();
+            std::mem::swap(&mut a, &mut a2);
+            std::mem::swap(&mut b, &mut b2);
+        }
+        (a, b)
+    });
+    if dt < 0.1 {
+        assert!(a.iter().any(|&v| v > 0.1) && b.iter().any(|&v| v > 0.1), "blobs vanished (dt {dt})");
+    }
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    (bits(&a), bits(&b), fused)
+}
+
+#[test]
+fn fused_slab_ring_pass_is_bit_identical_to_the_two_passes() {
+    let d = Dims::new(37, 29, 41);
+    let two_pass = |tiles: bool| {
+        let mut s = if tiles { AdvectScratch::for_grid(d) } else { AdvectScratch::without_tiles(d.len()) };
+        s.fused = false;
+        s
+    };
+    for dt in [0.01, 0.03] {
+        for tiles in [false, true] {
+            let (ra, rb, fused) = swirl_run(two_pass(tiles), 1, dt, 12);
+            assert!(!fused);
+            for threads in [1, 2, 3] {
+                let s = if tiles { AdvectScratch::for_grid(d) } else { AdvectScratch::without_tiles(d.len()) };
+                let (a, b, fused) = swirl_run(s, threads, dt, 12);
+                assert!(fused, "fused pass not taken (dt {dt})");
+                assert!(a == ra && b == rb, "fused differs: dt {dt}, tiles {tiles}, {threads} threads");
+            }
+        }
+    }
+    // A z-displacement range wider than the largest ring: the two passes run.
+    let s = AdvectScratch::for_grid(d);
+    let (a, b, fused) = swirl_run(s, 2, 0.4, 2);
+    let (ra, rb, _) = swirl_run(two_pass(true), 2, 0.4, 2);
+    assert!(!fused && a == ra && b == rb);
+}

@@ -18,12 +18,25 @@
 //! forward trace and samples are skipped there. Gathers use the index
 //! geometry of `sample::Stencil`: interior cells take a branch-free fast path,
 //! only zero-ghost cells that touch the outside take the general one.
+//!
+//! The zero-ghost pass runs *fused* (`fused_pair`): the z-slabs are split into
+//! one contiguous chunk per thread, and each chunk sweeps its slabs upwards,
+//! computing pass 1 of slab k + z₊ just before pass 2 of slab k, where
+//! [k + z₋, k + z₊] covers every slab that pass 2 of slab k reads (from the
+//! range of the forward z-displacement). φ̂ and the limiter bounds live only
+//! in a per-chunk ring of R = 2ᵐ ≥ z₊ − z₋ + 1 slabs (slab k in slot k mod R,
+//! slot 0 copied after slot R − 1 so the eight corners of a cell stay at fixed
+//! offsets), which stays in cache instead of four full-grid arrays that went
+//! to memory and back. The values computed are the same as the two-pass
+//! order's, bit for bit (only where they are stored changes; the slabs on
+//! both sides of a chunk seam are computed by both chunks). A range wider than
+//! the largest ring falls back to the two passes over the whole grid.
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
-use super::sample::{corners2, lerp8a, min_max8, Stencil};
+use super::sample::{corners2, corners2_zmask, lerp8a, min_max8, Stencil};
 use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, LANES};
 use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
@@ -86,6 +99,68 @@ pub struct AdvectScratch {
     rows: Vec<Vec3A>,
     /// Per trace row: 1 when an active tile interpolates from it.
     need: Vec<u8>,
+    /// Slab rings of the fused zero-ghost pass, one per chunk.
+    rings: Vec<Ring>,
+    /// Whether the zero-ghost pair pass runs fused through the slab rings
+    /// (default; `TREEFIRE_TS_TWO_PASS=1` in the environment or `false` here
+    /// selects the two passes over the whole grid — same results, for tests
+    /// and benchmarks).
+    pub fused: bool,
+    /// Whether the last [`advect_pair`] ran fused.
+    last_fused: bool,
+}
+
+/// Largest slab ring of the fused pass (slabs).
+const RING_MAX: usize = 16;
+
+/// Safety margin (cells) on the forward z-displacement range: covers the
+/// round-off of its interpolation, which is a convex combination.
+const Z_MARGIN: f32 = 1.0 / 64.0;
+
+/// One chunk's slab ring of the fused pass: φ̂ of both fields for
+/// `RING_MAX + 1` slabs (the extra one holds the copy of slot 0), limiter
+/// bounds for `RING_MAX` slabs, per slot and row whether φ̂ may be non-zero,
+/// and the blended displacement rows of the two traces.
+#[derive(Debug, Clone)]
+struct Ring {
+    hat: [Vec<f32>; 2],
+    bounds: [Vec<[f32; 2]>; 2],
+    row_dirty: Vec<u8>,
+    rows: [Vec<Vec3A>; 2],
+}
+
+impl Ring {
+    fn new(d: Dims, trace_nx: usize) -> Self {
+        let sl = d.slab();
+        Self {
+            hat: [vec![0.0; (RING_MAX + 1) * sl], vec![0.0; (RING_MAX + 1) * sl]],
+            bounds: [vec![[0.0; 2]; RING_MAX * sl], vec![[0.0; 2]; RING_MAX * sl]],
+            row_dirty: vec![1; (RING_MAX + 1) * d.ny],
+            rows: [vec![Vec3A::ZERO; trace_nx], vec![Vec3A::ZERO; trace_nx]],
+        }
+    }
+    fn fits(&self, d: Dims, trace_nx: usize) -> bool {
+        self.hat[0].len() == (RING_MAX + 1) * d.slab()
+            && self.row_dirty.len() == (RING_MAX + 1) * d.ny
+            && self.rows[0].len() >= trace_nx
+    }
+}
+
+/// Grows the fused pass's rings to `count` for a grid of `d` samples (only
+/// allocates when too few or sized for another grid).
+fn reserve_rings(rings: &mut Vec<Ring>, d: Dims, trace_nx: usize, count: usize) {
+    if rings.first().is_some_and(|r| !r.fits(d, trace_nx)) {
+        rings.clear();
+    }
+    while rings.len() < count {
+        rings.push(Ring::new(d, trace_nx));
+    }
+}
+
+/// `TREEFIRE_TS_TWO_PASS` (read once): the default of [`AdvectScratch::fused`].
+fn fused_default() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| !std::env::var_os("TREEFIRE_TS_TWO_PASS").is_some_and(|v| !v.is_empty() && v != "0"))
 }
 
 impl AdvectScratch {
@@ -103,6 +178,7 @@ impl AdvectScratch {
         let mut s = Self::for_grid(dims);
         s.reserve(trace.len(), dims.nz * trace.nx, 0);
         s.need = vec![0; trace.ny * trace.nz];
+        reserve_rings(&mut s.rings, dims, trace.nx, rayon::current_num_threads().max(2));
         s
     }
 
@@ -125,7 +201,16 @@ impl AdvectScratch {
             fwd: Vec::new(),
             rows: Vec::new(),
             need: Vec::new(),
+            rings: Vec::new(),
+            fused: fused_default(),
+            last_fused: false,
         }
+    }
+
+    /// Whether the last [`advect_pair`] ran the fused slab-ring pass (false:
+    /// the two passes over the whole grid).
+    pub fn last_pass_fused(&self) -> bool {
+        self.last_fused
     }
 
     /// The activity tiles of the last [`advect_pair`] (`None` without tiles).
@@ -294,6 +379,23 @@ fn advect_pair_impl<const Z: bool>(
     let st = Stencil::new(d);
     let rl = RowLerp::new(lay.h, lay.offset.x, tv.dx, td.nx);
     let scale = tv.dx * lay.inv_h;
+    s.last_fused = false;
+    if Z && s.fused {
+        let need = act.map(|_| &s.need[..]);
+        if let Some((zlo, zhi)) = fwd_z_window(&s.fwd[..td.len()], td, need, scale) {
+            let r = ((zhi - zlo + 1) as usize).next_power_of_two().max(2);
+            if r <= RING_MAX {
+                let chunks = rayon::current_num_threads().clamp(1, d.nz);
+                reserve_rings(&mut s.rings, d, td.nx, chunks);
+                let back = &s.back[..td.len()];
+                let fwd = &s.fwd[..td.len()];
+                let cx = PairCtx { lay, tv, st, rl, scale, tiles, act, a, b, back, fwd };
+                fused_pair(&cx, (zlo, zhi), r, &mut s.rings[..chunks], a_out, b_out);
+                s.last_fused = true;
+                return;
+            }
+        }
+    }
     let is_active = |j: usize, k: usize, seg: usize| {
         act.is_none_or(|a| a[seg + tiles.nx * (j / TILE + tiles.ny * (k / TILE))] != 0)
     };
@@ -400,7 +502,7 @@ fn advect_pair_impl<const Z: bool>(
                         let g = seg_points(&rl, row, i0, j, k, 1.0);
                         let (oa, ob) = (&mut ao[r0 + i0..r0 + i1], &mut bo[r0 + i0..r0 + i1]);
                         let (n2, h2) = ([&a[q.clone()], &b[q.clone()]], [&ha[q.clone()], &hb[q]]);
-                        if pair_correct8(&st, ha, hb, &g, n2, h2, [bqa, bqb], [oa, ob]) {
+                        if pair_correct8(&st, ha, hb, &g, n2, h2, [bqa, bqb], [oa, ob], usize::MAX) {
                             continue;
                         }
                     }
@@ -424,6 +526,245 @@ fn advect_pair_impl<const Z: bool>(
                 }
             }
         });
+}
+
+/// Slab window of pass 2: slab k reads φ̂ and bounds of slabs
+/// `k + zlo ..= k + zhi` only, from the range of the forward z-displacement
+/// (`fwd` in trace cells, ×`scale` field cells) over the trace rows pass 2
+/// uses (`need`, all when `None`). `None` when a displacement is not finite.
+fn fwd_z_window(fwd: &[Vec3A], td: Dims, need: Option<&[u8]>, scale: f32) -> Option<(isize, isize)> {
+    let (lo, hi) = fwd
+        .par_chunks(td.nx)
+        .enumerate()
+        .filter(|(r, _)| need.is_none_or(|m| m[*r] != 0))
+        .map(|(_, row)| row.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), v| (l.min(v.z), h.max(v.z))))
+        .reduce(|| (f32::INFINITY, f32::NEG_INFINITY), |x, y| (x.0.min(y.0), x.1.max(y.1)));
+    if lo > hi {
+        return Some((0, 1)); // nothing traced
+    }
+    let (lo, hi) = ((lo * scale - Z_MARGIN).floor(), (hi * scale + Z_MARGIN).floor());
+    // Rejects NaN and ranges no ring holds (and keeps the casts exact).
+    if !(lo > -(RING_MAX as f32) && hi < RING_MAX as f32) {
+        return None;
+    }
+    // The cell's own slab, the head cell's base slab and the one above it.
+    Some(((lo as isize).min(0), (hi as isize + 1).max(0)))
+}
+
+/// What both fused passes read.
+struct PairCtx<'a> {
+    lay: Layout,
+    tv: TraceVelocity<'a>,
+    st: Stencil,
+    rl: RowLerp,
+    scale: f32,
+    tiles: Dims,
+    act: Option<&'a [u8]>,
+    a: &'a [f32],
+    b: &'a [f32],
+    back: &'a [Vec3A],
+    fwd: &'a [Vec3A],
+}
+
+impl PairCtx<'_> {
+    /// Whether tile segment `seg` of row (j, k) is computed.
+    #[inline(always)]
+    fn is_active(&self, j: usize, k: usize, seg: usize) -> bool {
+        let t = self.tiles;
+        self.act.is_none_or(|a| a[seg + t.nx * (j / TILE + t.ny * (k / TILE))] != 0)
+    }
+    /// Whether some segment of row (j, k) is computed.
+    #[inline(always)]
+    fn row_active(&self, j: usize, k: usize) -> bool {
+        let t = self.tiles;
+        let r = t.nx * (j / TILE + t.ny * (k / TILE));
+        self.act.is_none_or(|a| a[r..r + t.nx].contains(&1))
+    }
+    /// Blends row (j, k) of displacement field `disp` into `row`.
+    #[inline(always)]
+    fn blend(&self, disp: &[Vec3A], j: usize, k: usize, row: &mut [Vec3A]) {
+        let (gy, gz) = trace_yz(&self.lay, &self.tv, j, k);
+        blend_row(disp, self.tv.dims, gy, gz, self.scale, row);
+    }
+}
+
+/// The fused zero-ghost pair pass (module doc): one upward sweep per chunk of
+/// slabs, pass 1 running `zhi` slabs ahead of pass 2 in the chunk's ring of
+/// `r` slots (a power of two ≥ zhi − zlo + 1).
+fn fused_pair(
+    cx: &PairCtx,
+    (zlo, zhi): (isize, isize),
+    r: usize,
+    rings: &mut [Ring],
+    a_out: &mut [f32],
+    b_out: &mut [f32],
+) {
+    let d = cx.lay.dims;
+    let (n, sl) = (d.len(), d.slab());
+    let m = d.nz.div_ceil(rings.len());
+    a_out[..n]
+        .par_chunks_mut(m * sl)
+        .zip(b_out[..n].par_chunks_mut(m * sl))
+        .zip(rings.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, ((ao, bo), ring))| {
+            let (k0, k1) = (c * m, ((c + 1) * m).min(d.nz));
+            let mut next = (k0 as isize + zlo).max(0) as usize;
+            for k in k0..k1 {
+                let top = ((k as isize + zhi) as usize).min(d.nz - 1);
+                while next <= top {
+                    ring_pass1(cx, ring, next, r);
+                    next += 1;
+                }
+                let o = (k - k0) * sl..(k - k0 + 1) * sl;
+                ring_pass2(cx, ring, k, r - 1, &mut ao[o.clone()], &mut bo[o]);
+            }
+        });
+}
+
+/// Pass 1 of slab k into ring slot k mod r: φ̂ and the limiter bounds of the
+/// active segments, 0 in φ̂ elsewhere (only where the slot may hold non-zero
+/// values); slot 0 is then copied to slot r.
+#[allow(clippy::needless_range_loop)] // j indexes rows of four arrays and the flags
+fn ring_pass1(cx: &PairCtx, ring: &mut Ring, k: usize, r: usize) {
+    let d = cx.lay.dims;
+    let (sl, nx, slot) = (d.slab(), d.nx, k & (r - 1));
+    let Ring { hat: [ha, hb], bounds: [ba, bb], row_dirty, rows: [row, _] } = ring;
+    let o = slot * sl..(slot + 1) * sl;
+    let (has, hbs, bas, bbs) = (&mut ha[o.clone()], &mut hb[o.clone()], &mut ba[o.clone()], &mut bb[o]);
+    let dirty = &mut row_dirty[slot * d.ny..(slot + 1) * d.ny];
+    let (st, a, b) = (&cx.st, cx.a, cx.b);
+    for j in 0..d.ny {
+        let r0 = j * nx;
+        if !cx.row_active(j, k) {
+            if dirty[j] != 0 {
+                has[r0..r0 + nx].fill(0.0);
+                hbs[r0..r0 + nx].fill(0.0);
+                dirty[j] = 0;
+            }
+            continue;
+        }
+        dirty[j] = 1;
+        let mut blended = false;
+        for seg in 0..cx.tiles.nx {
+            let (i0, i1) = (seg * TILE, ((seg + 1) * TILE).min(nx));
+            if !cx.is_active(j, k, seg) {
+                has[r0 + i0..r0 + i1].fill(0.0);
+                hbs[r0 + i0..r0 + i1].fill(0.0);
+                continue;
+            }
+            if !blended {
+                cx.blend(cx.back, j, k, row);
+                blended = true;
+            }
+            if i1 - i0 == LANES {
+                let g = seg_points(&cx.rl, row, i0, j, k, -1.0);
+                let q = r0 + i0..r0 + i1;
+                let (x, y) = (&mut bas[q.clone()], &mut bbs[q.clone()]);
+                if pair_hat8(st, a, b, &g, &mut has[q.clone()], &mut hbs[q], x, y) {
+                    continue;
+                }
+            }
+            for i in i0..i1 {
+                let g = Vec3A::new(i as f32, j as f32, k as f32) - cx.rl.at(row, i);
+                let (ca, cb, t) = corners_pair::<true>(st, a, b, g);
+                let ((alo, ahi), (blo, bhi)) = (min_max8(&ca), min_max8(&cb));
+                bas[r0 + i] = [alo, ahi];
+                bbs[r0 + i] = [blo, bhi];
+                has[r0 + i] = lerp8a(&ca, t);
+                hbs[r0 + i] = lerp8a(&cb, t);
+            }
+        }
+    }
+    if slot == 0 {
+        let (top, src) = (r * d.ny, &mut row_dirty[..]);
+        for j in 0..d.ny {
+            if src[j] != 0 || src[top + j] != 0 {
+                let (o, c) = (j * nx, r * sl + j * nx);
+                ha.copy_within(o..o + nx, c);
+                hb.copy_within(o..o + nx, c);
+                src[top + j] = src[j];
+            }
+        }
+    }
+}
+
+/// Corners of both ring fields around `g` (slab k of the grid in ring slab
+/// `k & zmask`) and the fractions, zero outside the grid.
+#[inline(always)]
+fn ring_corners(st: &Stencil, ra: &[f32], rb: &[f32], g: Vec3A, zmask: usize) -> ([f32; 8], [f32; 8], Vec3A) {
+    match st.inner_cell(g) {
+        Some((q, t)) => {
+            let sl = st.dims().slab();
+            let k = q / sl;
+            let q = q - k * sl + (k & zmask) * sl;
+            (st.gather(ra, q), st.gather(rb, q), t)
+        }
+        None => corners2_zmask(ra, rb, st.dims(), g, zmask),
+    }
+}
+
+/// Pass 2 of slab k (ring slot `k & zmask`) into the output slabs `ao`, `bo`.
+fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f32], bo: &mut [f32]) {
+    let d = cx.lay.dims;
+    let (sl, nx) = (d.slab(), d.nx);
+    let Ring { hat: [ra, rb], bounds: [ba, bb], rows: [_, row], .. } = ring;
+    let (ra, rb) = (&ra[..], &rb[..]);
+    let o = (k & zmask) * sl..((k & zmask) + 1) * sl;
+    let (ha, hb, ba, bb) = (&ra[o.clone()], &rb[o.clone()], &ba[o.clone()], &bb[o]);
+    let (st, a, b) = (&cx.st, &cx.a[k * sl..(k + 1) * sl], &cx.b[k * sl..(k + 1) * sl]);
+    for j in 0..d.ny {
+        let r0 = j * nx;
+        if !cx.row_active(j, k) {
+            ao[r0..r0 + nx].fill(0.0);
+            bo[r0..r0 + nx].fill(0.0);
+            continue;
+        }
+        let mut blended = false;
+        for seg in 0..cx.tiles.nx {
+            let (i0, i1) = (seg * TILE, ((seg + 1) * TILE).min(nx));
+            if !cx.is_active(j, k, seg) {
+                ao[r0 + i0..r0 + i1].fill(0.0);
+                bo[r0 + i0..r0 + i1].fill(0.0);
+                continue;
+            }
+            let q = r0 + i0..r0 + i1;
+            if i1 - i0 == LANES {
+                let (bqa, bqb) = (&ba[q.clone()], &bb[q.clone()]);
+                if bqa.iter().zip(bqb).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
+                    for p in 0..LANES {
+                        (ao[r0 + i0 + p], bo[r0 + i0 + p]) = (bqa[p][0], bqb[p][0]);
+                    }
+                    continue;
+                }
+                if !blended {
+                    cx.blend(cx.fwd, j, k, row);
+                    blended = true;
+                }
+                let g = seg_points(&cx.rl, row, i0, j, k, 1.0);
+                let (n2, h2) = ([&a[q.clone()], &b[q.clone()]], [&ha[q.clone()], &hb[q.clone()]]);
+                let (oa, ob) = (&mut ao[q.clone()], &mut bo[q.clone()]);
+                if pair_correct8(st, ra, rb, &g, n2, h2, [bqa, bqb], [oa, ob], zmask) {
+                    continue;
+                }
+            }
+            for i in q {
+                let ([alo, ahi], [blo, bhi]) = (ba[i], bb[i]);
+                if alo == ahi && blo == bhi {
+                    (ao[i], bo[i]) = (alo, blo);
+                    continue;
+                }
+                if !blended {
+                    cx.blend(cx.fwd, j, k, row);
+                    blended = true;
+                }
+                let g = Vec3A::new((i - r0) as f32, j as f32, k as f32) + cx.rl.at(row, i - r0);
+                let (ca, cb, t) = ring_corners(st, ra, rb, g, zmask);
+                ao[i] = selle_limit(a[i], ha[i], lerp8a(&ca, t), alo, ahi);
+                bo[i] = selle_limit(b[i], hb[i], lerp8a(&cb, t), blo, bhi);
+            }
+        }
+    }
 }
 
 /// Advects the MAC velocity `src` into `dst` (MacCormack + Selle limiter on

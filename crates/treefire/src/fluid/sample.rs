@@ -72,6 +72,29 @@ pub fn corners2<const ZERO: bool>(a: &[f32], b: &[f32], d: Dims, g: Vec3) -> ([f
     }
 }
 
+/// Zero-ghost corners of two fields around `g` (grid of `d`) read from arrays
+/// that hold slab k of the grid at slab `k & zmask` (see `simd::pair_correct8`;
+/// `usize::MAX` for whole arrays): the per-corner path of [`corners`], with
+/// the same fractions and values, for cells that touch the outside.
+#[inline(always)]
+pub(crate) fn corners2_zmask(a: &[f32], b: &[f32], d: Dims, g: Vec3A, zmask: usize) -> ([f32; 8], [f32; 8], Vec3A) {
+    let n = [d.nx as isize, d.ny as isize, d.nz as isize];
+    let mut base = [0isize; 3];
+    let mut frac = [0f32; 3];
+    for ax in 0..3 {
+        (base[ax], frac[ax]) = split(fclamp(g[ax], -1.0, n[ax] as f32));
+    }
+    let (mut ca, mut cb) = ([0f32; 8], [0f32; 8]);
+    for c in 0..8 {
+        let ii = [base[0] + (c & 1) as isize, base[1] + ((c >> 1) & 1) as isize, base[2] + (c >> 2) as isize];
+        if (0..3).all(|ax| ii[ax] >= 0 && ii[ax] < n[ax]) {
+            let q = ii[0] as usize + d.nx * (ii[1] as usize + d.ny * (ii[2] as usize & zmask));
+            (ca[c], cb[c]) = (a[q], b[q]);
+        }
+    }
+    (ca, cb, Vec3A::from(frac))
+}
+
 /// Trilinear interpolation of eight corner values (x fastest) at fractions `t`.
 #[inline(always)]
 pub fn lerp8(c: &[f32; 8], t: Vec3) -> f32 {

@@ -174,10 +174,15 @@ pub(crate) fn pair_hat8(
 }
 
 /// Pass 2 of the fused zero-ghost T/S advection on one group of [`LANES`]
-/// points: samples φ̂ (`hat_a`, `hat_b`, whole arrays) at the heads `g` and
-/// writes the Selle-limited results; lanes whose two limiter ranges are single
-/// values get those values (as the scalar pass). Returns false (nothing
-/// written) when SIMD is off or some head cell touches a ghost sample.
+/// points: samples φ̂ (`hat_a`, `hat_b`) at the heads `g` and writes the
+/// Selle-limited results; lanes whose two limiter ranges are single values get
+/// those values (as the scalar pass). Returns false (nothing written) when
+/// SIMD is off or some head cell touches a ghost sample.
+///
+/// `zmask` maps slab k of the grid to slab `k & zmask` of `hat_a`/`hat_b`:
+/// `usize::MAX` for whole arrays, `R − 1` for a ring of R slabs plus a copy of
+/// slab 0 after slab R − 1 (`advect`'s fused pass), so a cell's upper z
+/// corners are always the next slab in memory.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_correct8(
     st: &Stencil,
@@ -188,15 +193,27 @@ pub(crate) fn pair_correct8(
     h: [&[f32]; 2],
     bnd: [&[[f32; 2]]; 2],
     out: [&mut [f32]; 2],
+    zmask: usize,
 ) -> bool {
     assert!(n.iter().chain(&h).all(|s| s.len() >= LANES) && bnd.iter().all(|s| s.len() >= LANES));
     assert!(out.iter().all(|s| s.len() >= LANES));
     #[cfg(target_arch = "x86_64")]
-    if simd_enabled() && fits_i32(st, hat_a.len().min(hat_b.len())) {
-        // SAFETY: as in `pair_hat8`.
-        return unsafe { avx2::pair_correct8(st, hat_a, hat_b, g, n, h, bnd, out) };
+    if simd_enabled() && fits_zmask(st, hat_a.len().min(hat_b.len()), zmask) {
+        // SAFETY: as in `pair_hat8`; with a ring every index is below
+        // (zmask + 2) slabs (`fits_zmask`).
+        return unsafe { avx2::pair_correct8(st, hat_a, hat_b, g, n, h, bnd, out, zmask as i32) };
     }
     false
+}
+
+/// [`fits_i32`] for arrays indexed through `zmask` (see [`pair_correct8`]):
+/// a gather's largest index is below `(zmask + 2)` slabs.
+fn fits_zmask(st: &Stencil, f_len: usize, zmask: usize) -> bool {
+    if zmask == usize::MAX {
+        return fits_i32(st, f_len);
+    }
+    let need = (zmask + 2).saturating_mul(st.dims().slab());
+    f_len < i32::MAX as usize / 2 && st.dims().len() < i32::MAX as usize / 2 && f_len >= need
 }
 
 /// Grid coordinates of the [`LANES`] MAC faces `i0..` of axis `A` in face row
@@ -386,11 +403,12 @@ mod avx2 {
         }
     }
 
-    /// Zero-ghost cells of eight points: base indices and fractions when every
-    /// cell is inside (as `Stencil::inner_cell`), `None` otherwise.
+    /// Zero-ghost cells of eight points: base indices (slab `k & zmask`) and
+    /// fractions when every cell is inside (as `Stencil::inner_cell`), `None`
+    /// otherwise.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    fn inner_cells(st: &Stencil, g: &[[f32; LANES]; 3]) -> Option<(__m256i, [__m256; 3])> {
+    fn inner_cells(st: &Stencil, g: &[[f32; LANES]; 3], zmask: i32) -> Option<(__m256i, [__m256; 3])> {
         let (hi, _, d) = st.geometry();
         let n = [d.nx, d.ny, d.nz];
         let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
@@ -415,7 +433,8 @@ mod avx2 {
             return None;
         }
         let (nx, ny) = (_mm256_set1_epi32(d.nx as i32), _mm256_set1_epi32(d.ny as i32));
-        let q = _mm256_add_epi32(b[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(b[1], _mm256_mullo_epi32(ny, b[2]))));
+        let bz = _mm256_and_si256(b[2], _mm256_set1_epi32(zmask));
+        let q = _mm256_add_epi32(b[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(b[1], _mm256_mullo_epi32(ny, bz))));
         Some((q, t))
     }
 
@@ -477,7 +496,7 @@ mod avx2 {
         ba: &mut [[f32; 2]],
         bb: &mut [[f32; 2]],
     ) -> bool {
-        let Some((q, t)) = inner_cells(st, g) else { return false };
+        let Some((q, t)) = inner_cells(st, g, -1) else { return false };
         // SAFETY: every cell is inside the array (inner_cells); output lengths checked by the caller.
         unsafe {
             let (ca, cb) = (gather(st, a, q), gather(st, b, q));
@@ -502,8 +521,9 @@ mod avx2 {
         h: [&[f32]; 2],
         bnd: [&[[f32; 2]]; 2],
         out: [&mut [f32]; 2],
+        zmask: i32,
     ) -> bool {
-        let Some((q, t)) = inner_cells(st, g) else { return false };
+        let Some((q, t)) = inner_cells(st, g, zmask) else { return false };
         // SAFETY: as in `pair_hat8`.
         unsafe {
             let ((alo, ahi), (blo, bhi)) = (load_pairs(bnd[0]), load_pairs(bnd[1]));
