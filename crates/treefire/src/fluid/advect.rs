@@ -37,8 +37,8 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, corners2_zmask, lerp8a, min_max8, Stencil};
-use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, LANES};
-use super::trace::{axis_lerp, blend_row, rk2_displacements, rk2_displacements_rows, RowLerp};
+use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, LANES};
+use super::trace::{axis_lerp, blend_row, blend_row_soa, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
 pub use super::trace::TraceVelocity;
@@ -120,30 +120,61 @@ const Z_MARGIN: f32 = 1.0 / 64.0;
 /// One chunk's slab ring of the fused pass: φ̂ of both fields for
 /// `RING_MAX + 1` slabs (the extra one holds the copy of slot 0), limiter
 /// bounds for `RING_MAX` slabs, per slot and row whether φ̂ may be non-zero,
-/// and the blended displacement rows of the two traces.
+/// and the blended displacement rows of the two traces (x, y, z component
+/// rows of `stride` values: the trace row plus [`LANES`] of padding).
 #[derive(Debug, Clone)]
 struct Ring {
     hat: [Vec<f32>; 2],
     bounds: [Vec<[f32; 2]>; 2],
     row_dirty: Vec<u8>,
-    rows: [Vec<Vec3A>; 2],
+    rows: [Vec<f32>; 2],
+    stride: usize,
 }
 
 impl Ring {
     fn new(d: Dims, trace_nx: usize) -> Self {
-        let sl = d.slab();
+        let (sl, stride) = (d.slab(), trace_nx + LANES);
         Self {
             hat: [vec![0.0; (RING_MAX + 1) * sl], vec![0.0; (RING_MAX + 1) * sl]],
             bounds: [vec![[0.0; 2]; RING_MAX * sl], vec![[0.0; 2]; RING_MAX * sl]],
             row_dirty: vec![1; (RING_MAX + 1) * d.ny],
-            rows: [vec![Vec3A::ZERO; trace_nx], vec![Vec3A::ZERO; trace_nx]],
+            rows: [vec![0.0; 3 * stride], vec![0.0; 3 * stride]],
+            stride,
         }
     }
     fn fits(&self, d: Dims, trace_nx: usize) -> bool {
         self.hat[0].len() == (RING_MAX + 1) * d.slab()
             && self.row_dirty.len() == (RING_MAX + 1) * d.ny
-            && self.rows[0].len() >= trace_nx
+            && self.stride == trace_nx + LANES
     }
+}
+
+/// The x, y, z component rows of a ring's blended row buffer.
+#[inline(always)]
+fn soa_rows(buf: &[f32], stride: usize) -> [&[f32]; 3] {
+    let (x, yz) = buf.split_at(stride);
+    let (y, z) = yz.split_at(stride);
+    [x, y, &z[..stride]]
+}
+
+/// Grid coordinates of the [`LANES`] samples `i0..` of row (j, k) moved by
+/// `sign ×` the displacement interpolated from the component rows `row`:
+/// AVX2 when it can, else the same values from [`RowLerp::at_soa`].
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // p indexes three coordinate arrays
+fn seg_points_soa(rl: &RowLerp, row: [&[f32]; 3], i0: usize, j: usize, k: usize, sign: f32) -> [[f32; LANES]; 3] {
+    let mut g = [[0.0; LANES]; 3];
+    if row_points8(rl, row, i0, j, k, sign, &mut g) {
+        return g;
+    }
+    for p in 0..LANES {
+        let i = i0 + p;
+        let v = Vec3A::new(i as f32, j as f32, k as f32);
+        let d = rl.at_soa(row, i);
+        let q = if sign < 0.0 { v - d } else { v + d };
+        (g[0][p], g[1][p], g[2][p]) = (q.x, q.y, q.z);
+    }
+    g
 }
 
 /// Grows the fused pass's rings to `count` for a grid of `d` samples (only
@@ -580,11 +611,14 @@ impl PairCtx<'_> {
         let r = t.nx * (j / TILE + t.ny * (k / TILE));
         self.act.is_none_or(|a| a[r..r + t.nx].contains(&1))
     }
-    /// Blends row (j, k) of displacement field `disp` into `row`.
+    /// Blends row (j, k) of displacement field `disp` into the component
+    /// rows of `buf` (stride `stride`).
     #[inline(always)]
-    fn blend(&self, disp: &[Vec3A], j: usize, k: usize, row: &mut [Vec3A]) {
+    fn blend(&self, disp: &[Vec3A], j: usize, k: usize, buf: &mut [f32], stride: usize) {
         let (gy, gz) = trace_yz(&self.lay, &self.tv, j, k);
-        blend_row(disp, self.tv.dims, gy, gz, self.scale, row);
+        let (x, yz) = buf.split_at_mut(stride);
+        let (y, z) = yz.split_at_mut(stride);
+        blend_row_soa(disp, self.tv.dims, gy, gz, self.scale, [x, y, z]);
     }
 }
 
@@ -629,7 +663,8 @@ fn fused_pair(
 fn ring_pass1(cx: &PairCtx, ring: &mut Ring, k: usize, r: usize) {
     let d = cx.lay.dims;
     let (sl, nx, slot) = (d.slab(), d.nx, k & (r - 1));
-    let Ring { hat: [ha, hb], bounds: [ba, bb], row_dirty, rows: [row, _] } = ring;
+    let Ring { hat: [ha, hb], bounds: [ba, bb], row_dirty, rows: [row, _], stride } = ring;
+    let stride = *stride;
     let o = slot * sl..(slot + 1) * sl;
     let (has, hbs, bas, bbs) = (&mut ha[o.clone()], &mut hb[o.clone()], &mut ba[o.clone()], &mut bb[o]);
     let dirty = &mut row_dirty[slot * d.ny..(slot + 1) * d.ny];
@@ -654,11 +689,11 @@ fn ring_pass1(cx: &PairCtx, ring: &mut Ring, k: usize, r: usize) {
                 continue;
             }
             if !blended {
-                cx.blend(cx.back, j, k, row);
+                cx.blend(cx.back, j, k, row, stride);
                 blended = true;
             }
             if i1 - i0 == LANES {
-                let g = seg_points(&cx.rl, row, i0, j, k, -1.0);
+                let g = seg_points_soa(&cx.rl, soa_rows(row, stride), i0, j, k, -1.0);
                 let q = r0 + i0..r0 + i1;
                 let (x, y) = (&mut bas[q.clone()], &mut bbs[q.clone()]);
                 if pair_hat8(st, a, b, &g, &mut has[q.clone()], &mut hbs[q], x, y) {
@@ -666,7 +701,7 @@ fn ring_pass1(cx: &PairCtx, ring: &mut Ring, k: usize, r: usize) {
                 }
             }
             for i in i0..i1 {
-                let g = Vec3A::new(i as f32, j as f32, k as f32) - cx.rl.at(row, i);
+                let g = Vec3A::new(i as f32, j as f32, k as f32) - cx.rl.at_soa(soa_rows(row, stride), i);
                 let (ca, cb, t) = corners_pair::<true>(st, a, b, g);
                 let ((alo, ahi), (blo, bhi)) = (min_max8(&ca), min_max8(&cb));
                 bas[r0 + i] = [alo, ahi];
@@ -708,7 +743,8 @@ fn ring_corners(st: &Stencil, ra: &[f32], rb: &[f32], g: Vec3A, zmask: usize) ->
 fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f32], bo: &mut [f32]) {
     let d = cx.lay.dims;
     let (sl, nx) = (d.slab(), d.nx);
-    let Ring { hat: [ra, rb], bounds: [ba, bb], rows: [_, row], .. } = ring;
+    let Ring { hat: [ra, rb], bounds: [ba, bb], rows: [_, row], stride, .. } = ring;
+    let stride = *stride;
     let (ra, rb) = (&ra[..], &rb[..]);
     let o = (k & zmask) * sl..((k & zmask) + 1) * sl;
     let (ha, hb, ba, bb) = (&ra[o.clone()], &rb[o.clone()], &ba[o.clone()], &bb[o]);
@@ -738,10 +774,10 @@ fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f
                     continue;
                 }
                 if !blended {
-                    cx.blend(cx.fwd, j, k, row);
+                    cx.blend(cx.fwd, j, k, row, stride);
                     blended = true;
                 }
-                let g = seg_points(&cx.rl, row, i0, j, k, 1.0);
+                let g = seg_points_soa(&cx.rl, soa_rows(row, stride), i0, j, k, 1.0);
                 let (n2, h2) = ([&a[q.clone()], &b[q.clone()]], [&ha[q.clone()], &hb[q.clone()]]);
                 let (oa, ob) = (&mut ao[q.clone()], &mut bo[q.clone()]);
                 if pair_correct8(st, ra, rb, &g, n2, h2, [bqa, bqb], [oa, ob], zmask) {
@@ -755,10 +791,10 @@ fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f
                     continue;
                 }
                 if !blended {
-                    cx.blend(cx.fwd, j, k, row);
+                    cx.blend(cx.fwd, j, k, row, stride);
                     blended = true;
                 }
-                let g = Vec3A::new((i - r0) as f32, j as f32, k as f32) + cx.rl.at(row, i - r0);
+                let g = Vec3A::new((i - r0) as f32, j as f32, k as f32) + cx.rl.at_soa(soa_rows(row, stride), i - r0);
                 let (ca, cb, t) = ring_corners(st, ra, rb, g, zmask);
                 ao[i] = selle_limit(a[i], ha[i], lerp8a(&ca, t), alo, ahi);
                 bo[i] = selle_limit(b[i], hb[i], lerp8a(&cb, t), blo, bhi);

@@ -254,6 +254,42 @@ pub(crate) fn face_points8<const A: usize>(
     false
 }
 
+/// Grid coordinates of the [`LANES`] field samples `i0..` of row (j, k) moved
+/// by `sign ×` their displacement, interpolated along x by `rl` from the
+/// component rows `row` (x, y, z, from `trace::blend_row_soa`; each padded by
+/// [`LANES`] values past the trace row of `hi + 1` values): the values of
+/// `v ± rl.at_soa(row, i)`, v = (i, j, k). Returns false (nothing written)
+/// when SIMD is off or the eight samples span more than eight trace values.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn row_points8(
+    rl: &super::trace::RowLerp,
+    row: [&[f32]; 3],
+    i0: usize,
+    j: usize,
+    k: usize,
+    sign: f32,
+    g: &mut [[f32; LANES]; 3],
+) -> bool {
+    let (a, b, hi, bmax) = rl.params();
+    let (b0, b7) = (rl.base(i0), rl.base(i0 + LANES - 1));
+    let r7 = (b7 + 1).min(hi as usize);
+    if r7 < b0 || r7 - b0 >= LANES || row.iter().any(|r| r.len() < b0 + LANES) || i0 + LANES > i32::MAX as usize / 2 {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() && bmax < i32::MAX as usize {
+        // SAFETY: AVX2 present; every row holds b0 + LANES values (checked above).
+        unsafe {
+            let p = row.map(|r| r.as_ptr().add(b0));
+            let v = [i0 as i32, j as i32, k as i32, b0 as i32, hi as i32, bmax as i32];
+            avx2::row_points8(p, [a, b, hi], v, sign < 0.0, g);
+        }
+        return true;
+    }
+    let _ = (a, b, bmax, j, k, sign, g);
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
@@ -537,6 +573,41 @@ mod avx2 {
             _mm256_storeu_ps(ob.as_mut_ptr(), _mm256_blendv_ps(vb, blo, quiet));
         }
         true
+    }
+
+    /// See `super::row_points8`: `p` are the component rows from the first
+    /// lane's base; `f` = (a, b, hi) of the `RowLerp`, `v` = (i0, j, k, base
+    /// of lane 0, last index, largest base).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn row_points8(
+        p: [*const f32; 3],
+        f: [f32; 3],
+        v: [i32; 6],
+        back: bool,
+        g: &mut [[f32; LANES]; 3],
+    ) {
+        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let iv = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(v[0]), iota));
+        let x = _mm256_add_ps(_mm256_mul_ps(iv, _mm256_set1_ps(f[0])), _mm256_set1_ps(f[1]));
+        let x = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), _mm256_set1_ps(f[2]));
+        let base = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v[5]));
+        let t = _mm256_sub_ps(x, _mm256_cvtepi32_ps(base));
+        let b0 = _mm256_set1_epi32(v[3]);
+        let il = _mm256_sub_epi32(base, b0);
+        let ir = _mm256_sub_epi32(
+            _mm256_min_epi32(_mm256_add_epi32(base, _mm256_set1_epi32(1)), _mm256_set1_epi32(v[4])),
+            b0,
+        );
+        let c = [iv, _mm256_set1_ps(v[1] as f32), _mm256_set1_ps(v[2] as f32)];
+        for axis in 0..3 {
+            // SAFETY (caller): p[axis] points at ≥ LANES values.
+            let row = unsafe { _mm256_loadu_ps(p[axis]) };
+            let (l, r) = (_mm256_permutevar8x32_ps(row, il), _mm256_permutevar8x32_ps(row, ir));
+            let d = _mm256_add_ps(l, _mm256_mul_ps(t, _mm256_sub_ps(r, l)));
+            let q = if back { _mm256_sub_ps(c[axis], d) } else { _mm256_add_ps(c[axis], d) };
+            // SAFETY: g[axis] holds LANES floats.
+            unsafe { _mm256_storeu_ps(g[axis].as_mut_ptr(), q) };
+        }
     }
 
     /// See `super::face_points8`: g = v ∓ 0.5·(a + b), v = (i0 + lane, j, k).

@@ -131,6 +131,25 @@ pub(crate) fn blend_row(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, 
     }
 }
 
+/// [`blend_row`] into component rows `out[0..3]` (x, y, z; each ≥ `td.nx`
+/// long): the same arithmetic, stored one component per row (for the SIMD
+/// interpolation of `simd::row_points8`).
+#[inline(always)]
+pub(crate) fn blend_row_soa(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, out: [&mut [f32]; 3]) {
+    let (j0, ty) = axis_lerp(gy, td.ny);
+    let (k0, tz) = axis_lerp(gz, td.nz);
+    let j1 = (j0 + 1).min(td.ny - 1);
+    let k1 = (k0 + 1).min(td.nz - 1);
+    let r = |j: usize, k: usize| &disp[td.idx(0, j, k)..td.idx(0, j, k) + td.nx];
+    let (r00, r10, r01, r11) = (r(j0, k0), r(j1, k0), r(j0, k1), r(j1, k1));
+    let w = [(1.0 - ty) * (1.0 - tz), ty * (1.0 - tz), (1.0 - ty) * tz, ty * tz].map(|v| v * scale);
+    let [ox, oy, oz] = out;
+    for i in 0..td.nx {
+        let v = w[0] * r00[i] + w[1] * r10[i] + w[2] * r01[i] + w[3] * r11[i];
+        (ox[i], oy[i], oz[i]) = (v.x, v.y, v.z);
+    }
+}
+
 /// The x interpolation of a blended row: trace-grid x of field sample i is
 /// `i·a + b`.
 #[derive(Clone, Copy)]
@@ -145,6 +164,27 @@ impl RowLerp {
     /// Field samples at `(i + offset)·h` on a trace grid of `nx` cells of size `dx`.
     pub(crate) fn new(h: f32, offset: f32, dx: f32, nx: usize) -> Self {
         Self { a: h / dx, b: offset * h / dx - 0.5, hi: (nx - 1) as f32, bmax: nx.saturating_sub(2) }
+    }
+    /// (a, b, largest coordinate, largest base index) for the SIMD kernels.
+    pub(crate) fn params(&self) -> (f32, f32, f32, usize) {
+        (self.a, self.b, self.hi, self.bmax)
+    }
+    /// [`Self::at`] on a row blended by [`blend_row_soa`] into `row` (x, y, z
+    /// component rows of `hi + 1` values or more): the same value.
+    #[inline(always)]
+    pub(crate) fn at_soa(&self, row: [&[f32]; 3], i: usize) -> Vec3A {
+        let g = super::grid::fclamp(i as f32 * self.a + self.b, 0.0, self.hi);
+        let b = (g as usize).min(self.bmax);
+        let t = g - b as f32;
+        let r = (b + 1).min(self.hi as usize);
+        let (l, r) = (Vec3A::new(row[0][b], row[1][b], row[2][b]), Vec3A::new(row[0][r], row[1][r], row[2][r]));
+        l + t * (r - l)
+    }
+    /// Base index of field sample `i` (as [`Self::at`]).
+    #[inline(always)]
+    pub(crate) fn base(&self, i: usize) -> usize {
+        let g = super::grid::fclamp(i as f32 * self.a + self.b, 0.0, self.hi);
+        (g as usize).min(self.bmax)
     }
     /// Interpolated value at field sample `i` of the blended `row`.
     #[inline(always)]
