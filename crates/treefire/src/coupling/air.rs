@@ -17,6 +17,8 @@ use crate::fluid::grid::{fclamp, Dims};
 use crate::fluid::sample::lerp8;
 use crate::fluid::FluidSolver;
 
+mod avx2;
+
 /// Points per rayon task of the sampling pass.
 const GRAIN: usize = 2048;
 
@@ -189,18 +191,40 @@ impl<'a> AirSampler<'a> {
 
 /// Fills `t_out[i]` with the air temperature (°C) and `speed_out[i]` with the
 /// air speed |u| (m s⁻¹) at `positions[i]`; outside the fire domain the air
-/// is at ambient and still. One pass, parallel over points.
+/// is at ambient and still. One pass, parallel over points; eight points at a
+/// time with AVX2 where the CPU has it (`avx2`, the same bits).
 pub fn sample_air(fluid: &FluidSolver, positions: &[Vec3], t_out: &mut [f32], speed_out: &mut [f32]) {
     assert!(positions.len() == t_out.len() && positions.len() == speed_out.len());
     let air = AirSampler::new(fluid);
+    let wide = crate::fluid::simd::simd_enabled() && avx2::fits(&air);
     (t_out.par_chunks_mut(GRAIN), speed_out.par_chunks_mut(GRAIN), positions.par_chunks(GRAIN))
         .into_par_iter()
         .for_each(move |(t, s, x)| {
             let air = air; // a local, kept in registers by the loop
-            for ((t, s), &x) in t.iter_mut().zip(s.iter_mut()).zip(x) {
+            let done = if wide { air.sample_wide(x, t, s) } else { 0 };
+            for ((t, s), &x) in t[done..].iter_mut().zip(s[done..].iter_mut()).zip(&x[done..]) {
                 (*t, *s) = air.temperature_and_speed(x);
             }
         });
+}
+
+impl AirSampler<'_> {
+    /// [`Self::temperature_and_speed`] of the leading groups of eight points
+    /// with AVX2; returns how many it did. Only where `simd_enabled` and
+    /// `avx2::fits` hold.
+    #[inline]
+    fn sample_wide(&self, x: &[Vec3], t: &mut [f32], s: &mut [f32]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: the caller checked AVX2 (`simd_enabled`) and `avx2::fits`.
+            unsafe { avx2::sample_groups(self, x, t, s) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (x, t, s);
+            0
+        }
+    }
 }
 
 #[cfg(test)]
@@ -278,5 +302,28 @@ mod tests {
             assert_eq!(t[i].to_bits(), f.sample_temperature(x[i]).to_bits());
             assert_eq!(s[i].to_bits(), f.sample_velocity(x[i]).length().to_bits());
         }
+    }
+
+    #[test]
+    fn avx2_groups_equal_the_scalar_path_bit_for_bit() {
+        let f = fire();
+        let air = AirSampler::new(&f);
+        if !(crate::fluid::simd::simd_enabled() && avx2::fits(&air)) {
+            eprintln!("no AVX2 on this CPU: only the scalar path runs, nothing to compare");
+            return;
+        }
+        let x = points(&f);
+        let (mut t, mut s) = (vec![f32::NAN; x.len()], vec![f32::NAN; x.len()]);
+        let done = air.sample_wide(&x, &mut t, &mut s);
+        assert_eq!(done, x.len() / avx2::LANES * avx2::LANES);
+        let mut edge = 0;
+        for i in 0..done {
+            let (t_ref, s_ref) = air.temperature_and_speed(x[i]);
+            assert_eq!(t[i].to_bits(), t_ref.to_bits(), "T at {}: {} vs {t_ref}", x[i], t[i]);
+            assert_eq!(s[i].to_bits(), s_ref.to_bits(), "|u| at {}: {} vs {s_ref}", x[i], s[i]);
+            let g = (x[i] - f.domain().origin) / f.domain().scalar_dx();
+            edge += usize::from(f.domain().contains(x[i]) && g.min_element() < 0.5);
+        }
+        assert!(edge > 100, "the test must hit the zero-ghost edge lanes ({edge})");
     }
 }
