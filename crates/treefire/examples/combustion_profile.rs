@@ -6,7 +6,8 @@
 //! `cargo run --release -p treefire --example combustion_profile -- [figure] [frames] [threads]`
 //! (defaults 14, 4, 1). The scene is `treefire bench`'s (crates/treefire-cli/src/bench_table1.rs:
 //! trees 3 m apart, a ground fire at each trunk, the lower fifth of the bark lit at 400 °C),
-//! with no warm-up beyond 2 frames.
+//! with no warm-up beyond 2 frames. Prints the best and median TC wall time
+//! (`World::timings`; the best frame is the least disturbed on a shared machine).
 
 use treefire::scene::Scene;
 use treefire::world::World;
@@ -65,13 +66,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
     let dt = world.sim.dt;
-    pool.install(|| {
-        for _ in 0..2 + frames {
-            world.step(dt);
-        }
+    let mut tc: Vec<f64> = pool.install(|| {
+        (0..2 + frames)
+            .map(|_| {
+                world.step(dt);
+                world.timings.combustion_ms
+            })
+            .skip(2)
+            .collect()
     });
+    tc.sort_by(f64::total_cmp);
     let [np, nv, nl] = world.counts();
     let heat: f64 = world.trees.iter().map(|t| t.heat_release_rate()).sum();
     println!("Fig. {figure}: {np} particles, {nv} vertices, {nl} leaves, {frames} frames, heat release {heat:.6e} W");
+    if let (Some(lo), Some(mid)) = (tc.first(), tc.get(tc.len() / 2)) {
+        println!("TC (wall, {threads} threads): best {lo:.2} ms, median {mid:.2} ms");
+    }
     Ok(())
 }

@@ -54,33 +54,40 @@ unsafe fn clamp8(g: __m256, lo: f32, hi: f32) -> __m256 {
     _mm256_min_ps(_mm256_max_ps(g, _mm256_set1_ps(lo)), _mm256_set1_ps(hi))
 }
 
-/// `fluid::sample::lerp8` of eight gathered corners per lane.
+/// Cell corners and fractions of eight points: flat indices `b` of the
+/// first corner, per-lane steps to the next sample along x, y, z (0 past
+/// the last), fractions along x, y, z.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn lerp8x8(c: [__m256; 8], tx: __m256, ty: __m256, tz: __m256) -> __m256 {
-    let l = |a: __m256, b: __m256, t: __m256| _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
-    let x00 = l(c[0], c[1], tx);
-    let x10 = l(c[2], c[3], tx);
-    let x01 = l(c[4], c[5], tx);
-    let x11 = l(c[6], c[7], tx);
-    let y0 = l(x00, x10, ty);
-    let y1 = l(x01, x11, ty);
-    l(y0, y1, tz)
+#[derive(Clone, Copy)]
+struct Cells8 {
+    b: __m256i,
+    s: [__m256i; 3],
+    t: [__m256; 3],
 }
 
-/// The eight corners (x fastest) of the cells at flat indices `b` of `f`,
-/// for per-lane steps `sx`, `sy`, `sz` to the next sample.
+/// `fluid::sample::lerp8` of the corners of `c` in `f` (x fastest), each
+/// corner one 8-lane hardware gather, in the order the lerps consume them
+/// (fewer live registers than gathering all eight first).
 ///
 /// # Safety
-/// Every `b + sx + sy + sz` must index `f`.
+/// Every `c.b + c.s[0] + c.s[1] + c.s[2]` must index `f`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn gather8x8(f: &[f32], b: __m256i, sx: __m256i, sy: __m256i, sz: __m256i) -> [__m256; 8] {
+unsafe fn trilinear8(f: &[f32], c: Cells8) -> __m256 {
     let p = f.as_ptr();
+    let g = |i: __m256i| _mm256_i32gather_ps::<4>(p, i);
     let add = |a, b| _mm256_add_epi32(a, b);
-    let (y, z) = (add(b, sy), add(b, sz));
+    let l = |a: __m256, b: __m256, t: __m256| _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
+    let ([sx, sy, sz], [tx, ty, tz]) = (c.s, c.t);
+    let (y, z) = (add(c.b, sy), add(c.b, sz));
     let yz = add(y, sz);
-    [b, add(b, sx), y, add(y, sx), z, add(z, sx), yz, add(yz, sx)].map(|i| _mm256_i32gather_ps::<4>(p, i))
+    let x00 = l(g(c.b), g(add(c.b, sx)), tx);
+    let x10 = l(g(y), g(add(y, sx)), tx);
+    let y0 = l(x00, x10, ty);
+    let x01 = l(g(z), g(add(z, sx)), tx);
+    let x11 = l(g(yz), g(add(yz, sx)), tx);
+    let y1 = l(x01, x11, ty);
+    l(y0, y1, tz)
 }
 
 /// Flat index `i + nx·(j + ny·k)` per lane.
@@ -105,9 +112,8 @@ unsafe fn step8(base: __m256i, n: usize, step: usize) -> __m256i {
 #[inline(always)]
 unsafe fn component8(f: &[f32], n: [usize; 3], x: Axis8, y: Axis8, z: Axis8) -> __m256 {
     let [nx, ny, nz] = n;
-    let (sx, sy, sz) = (step8(x.base, nx, 1), step8(y.base, ny, nx), step8(z.base, nz, nx * ny));
-    let c = gather8x8(f, idx8(x.base, y.base, z.base, nx, ny), sx, sy, sz);
-    lerp8x8(c, x.frac, y.frac, z.frac)
+    let s = [step8(x.base, nx, 1), step8(y.base, ny, nx), step8(z.base, nz, nx * ny)];
+    trilinear8(f, Cells8 { b: idx8(x.base, y.base, z.base, nx, ny), s, t: [x.frac, y.frac, z.frac] })
 }
 
 /// Fills `t_out[i]`, `speed_out[i]` for `positions[i]` in groups of eight;
@@ -161,8 +167,9 @@ pub(super) unsafe fn sample_groups(
         // Lanes that gather: inside and not on the edge; the others read cell 0.
         let ok = _mm256_andnot_si256(edge, inside_i);
         let tb = _mm256_and_si256(ok, idx8(ti.base, tj.base, tk.base, s.nx, s.ny));
-        let tc = gather8x8(air.temp, tb, ones, _mm256_set1_epi32(s.nx as i32), _mm256_set1_epi32(s.slab() as i32));
-        let t = _mm256_add_ps(amb, lerp8x8(tc, ti.frac, tj.frac, tk.frac));
+        let steps = [ones, _mm256_set1_epi32(s.nx as i32), _mm256_set1_epi32(s.slab() as i32)];
+        let t = trilinear8(air.temp, Cells8 { b: tb, s: steps, t: [ti.frac, tj.frac, tk.frac] });
+        let t = _mm256_add_ps(amb, t);
         // Velocity: clamped MAC gathers, valid for any lane.
         let gv = |a: usize| _mm256_sub_ps(_mm256_div_ps(q[a], dx), half);
         let (gx, gy, gz) = (gv(0), gv(1), gv(2));
