@@ -12,7 +12,7 @@ use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
 use crate::coupling;
 use crate::fluid::FluidSolver;
-use crate::mesh::char_deformation::{self, VertexTriangles};
+use crate::mesh::char_deformation::{SunkPositions, VertexTriangles};
 use crate::metrics::{self, MetricsRow, SurfaceTotals};
 use crate::model::TreeModel;
 use crate::params::{CombustionParams, RodParams, SimulationParams};
@@ -59,8 +59,8 @@ pub struct BurningTree {
     leaf_t_air: Vec<f32>,
     leaf_air_speed: Vec<f32>,
     leaf_sources: SurfaceSources,
-    /// Char offset H_off per surface element, m ([P17] Eq. 14).
-    h_off: Vec<f32>,
+    /// Char-deformed rest positions of the vertices ([P17] Eq. 14), kept across frames.
+    sunk: SunkPositions,
     around: VertexTriangles,
     exposure_next: Vec<f32>,
     /// Per rod element: rotation since rest (skinning), drag force, joint strain.
@@ -96,7 +96,7 @@ impl BurningTree {
             leaf_t_air: vec![t_amb; nl],
             leaf_air_speed: vec![0.0; nl],
             leaf_sources: SurfaceSources::new(nl),
-            h_off: vec![0.0; n],
+            sunk: SunkPositions::new(n, model.mesh.vertex_count()),
             around: VertexTriangles::new(&model.mesh.triangles, model.mesh.vertex_count()),
             exposure_next: vec![0.0; n],
             rotation: vec![Quat::IDENTITY; ne],
@@ -191,9 +191,9 @@ impl BurningTree {
         let s = &self.surface;
         let mesh = &self.model.mesh;
         let (rods, rot) = (&self.rods, &mut self.rotation);
-        char_deformation::char_offsets(&s.h0, &s.h, &s.h_c, &mut self.h_off);
+        self.sunk.update(&mesh.skin, &self.around, &mesh.triangles, &s.h0, &s.h, &s.h_c);
         coupling::skin::element_rotations(rods, rot);
-        coupling::skin::char_and_skin_vertices(&mesh.skin, &self.around, &self.h_off, rods, rot, &mut self.vertices);
+        coupling::skin::skin_vertices(&mesh.skin, rods, rot, self.sunk.positions(), &mut self.vertices);
         coupling::skin::skin_element_centres(&mesh.elements, rods, rot, &mut self.element_centres);
         coupling::skin::skin_leaves(&mesh.leaves, rods, rot, &mut self.leaf_positions);
     }

@@ -55,6 +55,11 @@ impl Groups {
 }
 
 /// Scratch and per-particle sums, allocated once per tree.
+///
+/// The sums of a rod element or particle depend on M and H of its surface elements
+/// only (M0, A0, H0 are fixed), so each frame recomputes just the groups holding a
+/// surface element whose M or H changed (bit for bit) since the last frame: the same
+/// values as summing everything, at the cost of one streaming comparison.
 #[derive(Debug, Clone, Default)]
 pub struct BurntMechanics {
     /// Lateral surface elements of each rod element.
@@ -67,11 +72,22 @@ pub struct BurntMechanics {
     pub particle_m: Vec<f32>,
     /// ΣM0 of each particle's surface elements, kg.
     pub particle_m0: Vec<f32>,
+    /// M and H of every surface element when last summed.
+    seen_m: Vec<f32>,
+    seen_h: Vec<f32>,
+    /// Per surface element: M or H changed in this frame (scratch).
+    changed: Vec<bool>,
+    /// Rod elements and particles to re-sum (scratch, all false between frames).
+    element_dirty: Vec<bool>,
+    particle_dirty: Vec<bool>,
+    /// Re-sum everything at the next [`BurntMechanics::apply`].
+    all: bool,
 }
 
 impl BurntMechanics {
     /// Buffers for the surface elements `surface`, `elements` rod elements and `particles` particles.
     pub fn new(surface: &SurfaceElements, elements: usize, particles: usize) -> Self {
+        let n = surface.len();
         BurntMechanics {
             by_element: Groups::new(&surface.element, elements, |i| surface.kind[i] == ElementKind::Lateral),
             by_particle: Groups::new(&surface.particle, particles, |_| true),
@@ -79,26 +95,53 @@ impl BurntMechanics {
             mass: vec![0.0; elements],
             particle_m: vec![0.0; particles],
             particle_m0: vec![0.0; particles],
+            seen_m: vec![0.0; n],
+            seen_h: vec![0.0; n],
+            changed: vec![false; n],
+            element_dirty: vec![false; elements],
+            particle_dirty: vec![false; particles],
+            all: true,
         }
+    }
+
+    /// The next [`BurntMechanics::apply`] re-sums every group (after the surface state
+    /// was replaced wholesale, e.g. by a checkpoint restore).
+    pub fn invalidate(&mut self) {
+        self.all = true;
     }
 
     /// Updates the rods' element radii and masses from the surface state
     /// (`elements` must be the surface elements given to [`BurntMechanics::new`]).
-    pub fn apply(&mut self, surface: &SurfaceState, _elements: &SurfaceElements, rods: &mut RodState) {
+    pub fn apply(&mut self, surface: &SurfaceState, elements: &SurfaceElements, rods: &mut RodState) {
+        self.mark_changed(surface, elements);
+        let all = self.all;
         let by_particle = &self.by_particle;
-        (&mut self.particle_m[..], &mut self.particle_m0[..]).into_par_iter().enumerate().with_min_len(GRAIN).for_each(
-            |(p, (pm, pm0))| {
+        (&mut self.particle_m[..], &mut self.particle_m0[..], &mut self.particle_dirty[..])
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(GRAIN)
+            .for_each(|(p, (pm, pm0, dirty))| {
+                if !(all || *dirty) {
+                    return;
+                }
+                *dirty = false;
                 let (mut m, mut m0) = (0.0f32, 0.0f32);
                 for &i in by_particle.of(p) {
                     m += surface.m[i as usize];
                     m0 += surface.m0[i as usize];
                 }
                 (*pm, *pm0) = (m, m0);
-            },
-        );
+            });
         let (by_element, r): (&Groups, &RodState) = (&self.by_element, rods);
-        (&mut self.radius[..], &mut self.mass[..]).into_par_iter().enumerate().with_min_len(GRAIN).for_each(
-            |(e, (radius, mass))| {
+        (&mut self.radius[..], &mut self.mass[..], &mut self.element_dirty[..])
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(GRAIN)
+            .for_each(|(e, (radius, mass, dirty))| {
+                if !(all || *dirty) {
+                    return;
+                }
+                *dirty = false;
                 let (mut sm, mut sm0, mut loss, mut sa0) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
                 for &i in by_element.of(e) {
                     let i = i as usize;
@@ -113,9 +156,34 @@ impl BurntMechanics {
                 let frac = if sm0 > 0.0 { (sm / sm0) as f32 } else { 1.0 };
                 *radius = remaining_radius(r0, loss);
                 *mass = m0 * frac;
-            },
-        );
+            });
+        self.all = false;
         rods.set_burnt(&self.radius, &self.mass);
+    }
+
+    /// Compares M and H with the last frame's and marks the rod elements and
+    /// particles of every surface element that changed.
+    fn mark_changed(&mut self, surface: &SurfaceState, elements: &SurfaceElements) {
+        (&mut self.seen_m[..], &mut self.seen_h[..], &mut self.changed[..], &surface.m[..], &surface.h[..])
+            .into_par_iter()
+            .with_min_len(8 * GRAIN)
+            .for_each(|(sm, sh, c, &m, &h)| {
+                *c = m.to_bits() != sm.to_bits() || h.to_bits() != sh.to_bits();
+                (*sm, *sh) = (m, h);
+            });
+        if self.all {
+            return;
+        }
+        let (ne, np) = (self.element_dirty.len(), self.particle_dirty.len());
+        for (i, _) in self.changed.iter().enumerate().filter(|(_, &c)| c) {
+            let (e, p) = (elements.element[i] as usize, elements.particle[i] as usize);
+            if e < ne {
+                self.element_dirty[e] = true;
+            }
+            if p < np {
+                self.particle_dirty[p] = true;
+            }
+        }
     }
 }
 

@@ -4,14 +4,14 @@
 //! A vertex bound to element e with particles (a, b) and weights (w_a, w_b) at
 //! rest position p0 moves to Σ_k w_k·(x_k + R_e·(p0 − x0_k)), with R_e = q_e·q̄0_e the
 //! element's rotation since rest. Char deformation is applied first in the rest
-//! frame, so the sink follows the rotated normal. Vertices of an element whose
+//! frame (kept across frames, [`crate::mesh::char_deformation::SunkPositions`]), so the
+//! sink follows the rotated normal. Vertices of an element whose
 //! joint broke move rigidly with its child particle b (the element falls with
 //! the detached part).
 
 use glam::{Quat, Vec3};
 use rayon::prelude::*;
 
-use crate::mesh::char_deformation::{sunk_position, VertexTriangles};
 use crate::mesh::{LeafAttachments, Skinning, SurfaceElements};
 use crate::rod::RodState;
 
@@ -37,28 +37,12 @@ fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2],
     }
 }
 
-/// Skins `vertices` (holding the char-deformed rest positions) in place;
-/// `rot` from [`element_rotations`].
-pub fn skin_vertices(skin: &Skinning, rods: &RodState, rot: &[Quat], vertices: &mut [Vec3]) {
-    vertices.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, out)| {
+/// Skins every vertex from its char-deformed rest position `rest[v]`
+/// ([`crate::mesh::char_deformation::SunkPositions`]) into `vertices`; `rot` from
+/// [`element_rotations`].
+pub fn skin_vertices(skin: &Skinning, rods: &RodState, rot: &[Quat], rest: &[Vec3], vertices: &mut [Vec3]) {
+    (vertices, rest).into_par_iter().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, (out, &p0))| {
         let e = skin.element[v] as usize;
-        *out = skin_point(rods, rot[e], e, skin.particle[v], skin.weight[v], *out);
-    });
-}
-
-/// Char deformation ([P17] Eq. 14, [`crate::mesh::char_deformation::deform`]) and
-/// skinning in one pass: `vertices` = the skinned, char-deformed rest positions.
-pub fn char_and_skin_vertices(
-    skin: &Skinning,
-    around: &VertexTriangles,
-    h_off: &[f32],
-    rods: &RodState,
-    rot: &[Quat],
-    vertices: &mut [Vec3],
-) {
-    vertices.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, out)| {
-        let e = skin.element[v] as usize;
-        let p0 = sunk_position(skin, around, h_off, v);
         *out = skin_point(rods, rot[e], e, skin.particle[v], skin.weight[v], p0);
     });
 }

@@ -76,6 +76,93 @@ pub fn sunk_position(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], v
     skin.rest_position[v] - skin.rest_normal[v] * sink
 }
 
+/// Triangles per rayon task in [`SunkPositions::update`].
+const CHAR_GRAIN: usize = 8192;
+
+/// The char-deformed rest positions of [`deform`], kept from frame to frame: only the
+/// vertices of triangles whose H_off changed (bit for bit) are recomputed, so a frame
+/// in which 1 % of the bark pyrolyses touches about 1 % of the vertices. Same bits as
+/// [`deform`] on the same offsets.
+#[derive(Debug, Clone, Default)]
+pub struct SunkPositions {
+    /// H_off of every triangle that `position` was computed from, m.
+    h_off: Vec<f32>,
+    /// Per triangle: H_off changed in this update (scratch).
+    changed: Vec<bool>,
+    /// Per vertex: to be recomputed (scratch, all false between updates).
+    dirty: Vec<bool>,
+    /// Recompute every vertex at the next update (fresh, or after a checkpoint restore).
+    all: bool,
+    /// Sunk rest position of every vertex, m.
+    position: Vec<Vec3>,
+}
+
+impl SunkPositions {
+    /// Buffers for `triangle_count` triangles and `vertex_count` vertices; the first
+    /// [`SunkPositions::update`] computes every vertex.
+    pub fn new(triangle_count: usize, vertex_count: usize) -> Self {
+        SunkPositions {
+            h_off: vec![0.0; triangle_count],
+            changed: vec![false; triangle_count],
+            dirty: vec![false; vertex_count],
+            all: true,
+            position: vec![Vec3::ZERO; vertex_count],
+        }
+    }
+
+    /// The next update recomputes every vertex.
+    pub fn invalidate(&mut self) {
+        self.all = true;
+    }
+
+    /// Sunk rest positions, one per vertex, m.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.position
+    }
+
+    /// H_off from the surface state (`h0`, `h`, `h_c` per triangle, [`char_offset`]), then
+    /// the sunk position of every vertex touching a triangle whose H_off changed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        skin: &Skinning,
+        around: &VertexTriangles,
+        triangles: &[[u32; 3]],
+        h0: &[f32],
+        h: &[f32],
+        h_c: &[f32],
+    ) {
+        let all = self.all;
+        (&mut self.h_off[..], &mut self.changed[..], h0, h, h_c).into_par_iter().with_min_len(CHAR_GRAIN).for_each(
+            |(o, c, &a, &b, &d)| {
+                let new = char_offset(a, b, d);
+                *c = new.to_bits() != o.to_bits();
+                *o = new;
+            },
+        );
+        let mut any = all;
+        if !all {
+            for (t, _) in self.changed.iter().enumerate().filter(|(_, &c)| c) {
+                triangles[t].iter().for_each(|&v| self.dirty[v as usize] = true);
+                any = true;
+            }
+        }
+        if !any {
+            return;
+        }
+        let h_off = &self.h_off[..];
+        (&mut self.position[..], &mut self.dirty[..]).into_par_iter().enumerate().with_min_len(CHAR_GRAIN).for_each(
+            |(v, (p, d))| {
+                if all || *d {
+                    *p = sunk_position(skin, around, h_off, v);
+                    *d = false;
+                }
+            },
+        );
+        self.all = false;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,5 +197,39 @@ mod tests {
         assert!(out[0].x > 0.0 && out[0].x <= 0.01);
         deform(&skin, &around, &[0.004], &mut out);
         assert!((out[0].x - 0.006).abs() < 1e-7);
+    }
+
+    #[test]
+    fn kept_positions_match_a_full_deform() {
+        // Two vertices on one triangle each, one shared: vertices 0-1-2 and 1-2-3.
+        let n = 4;
+        let skin = Skinning {
+            rest_position: (0..n).map(|i| Vec3::new(0.01 + i as f32 * 1e-3, 0.0, 0.0)).collect(),
+            rest_normal: vec![Vec3::X; n],
+            axis_point: vec![Vec3::ZERO; n],
+            rest_depth: vec![0.01; n],
+            particle: vec![[0, 1]; n],
+            weight: vec![[1.0, 0.0]; n],
+            element: vec![0; n],
+        };
+        let triangles = [[0, 1, 2], [1, 2, 3]];
+        let around = VertexTriangles::new(&triangles, n);
+        let mut kept = SunkPositions::new(2, n);
+        let h0 = [0.01f32, 0.01];
+        let mut full = vec![Vec3::ZERO; n];
+        for h in [[0.01f32, 0.01], [0.008, 0.01], [0.008, 0.01], [0.008, 0.004], [0.01, 0.01]] {
+            let h_c = [0.0f32, 0.001];
+            kept.update(&skin, &around, &triangles, &h0, &h, &h_c);
+            let mut off = [0.0f32; 2];
+            char_offsets(&h0, &h, &h_c, &mut off);
+            deform(&skin, &around, &off, &mut full);
+            assert_eq!(kept.positions(), &full[..]);
+        }
+        kept.invalidate();
+        kept.update(&skin, &around, &triangles, &h0, &[0.002, 0.003], &[0.0, 0.0]);
+        let mut off = [0.0f32; 2];
+        char_offsets(&h0, &[0.002, 0.003], &[0.0, 0.0], &mut off);
+        deform(&skin, &around, &off, &mut full);
+        assert_eq!(kept.positions(), &full[..]);
     }
 }

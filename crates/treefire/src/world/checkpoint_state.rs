@@ -20,6 +20,9 @@ impl BurningTree {
         visit_vec3s(v, &format!("{p}.element_centres"), &mut self.element_centres);
         visit_vec3s(v, &format!("{p}.leaf_positions"), &mut self.leaf_positions);
         visit_rods(v, &format!("{p}.rods"), &mut self.rods);
+        // Caches keyed on the surface state: recomputed in full after a restore.
+        self.sunk.invalidate();
+        self.burnt.invalidate();
     }
 }
 
