@@ -11,6 +11,7 @@ use glam::{Quat, Vec3};
 use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
 use crate::coupling;
+use crate::coupling::skin_runs::SkinRuns;
 use crate::fluid::FluidSolver;
 use crate::mesh::char_deformation::{SunkPositions, VertexTriangles};
 use crate::metrics::{self, MetricsRow, SurfaceTotals};
@@ -62,6 +63,9 @@ pub struct BurningTree {
     /// Char-deformed rest positions of the vertices ([P17] Eq. 14), kept across frames.
     sunk: SunkPositions,
     around: VertexTriangles,
+    /// Vertices and surface-element centres bound alike, skinned together.
+    vertex_runs: SkinRuns,
+    centre_runs: SkinRuns,
     exposure_next: Vec<f32>,
     /// Per rod element: rotation since rest (skinning), drag force, joint strain.
     rotation: Vec<Quat>,
@@ -98,6 +102,8 @@ impl BurningTree {
             leaf_sources: SurfaceSources::new(nl),
             sunk: SunkPositions::new(n, model.mesh.vertex_count()),
             around: VertexTriangles::new(&model.mesh.triangles, model.mesh.vertex_count()),
+            vertex_runs: coupling::skin::vertex_runs(&model.mesh.skin),
+            centre_runs: coupling::skin::centre_runs(el),
             exposure_next: vec![0.0; n],
             rotation: vec![Quat::IDENTITY; ne],
             elem_drag: vec![Vec3::ZERO; ne],
@@ -193,8 +199,8 @@ impl BurningTree {
         let (rods, rot) = (&self.rods, &mut self.rotation);
         self.sunk.update(&mesh.skin, &self.around, &mesh.triangles, &s.h0, &s.h, &s.h_c);
         coupling::skin::element_rotations(rods, rot);
-        coupling::skin::skin_vertices(&mesh.skin, rods, rot, self.sunk.positions(), &mut self.vertices);
-        coupling::skin::skin_element_centres(&mesh.elements, rods, rot, &mut self.element_centres);
+        coupling::skin::skin_vertices(&self.vertex_runs, rods, rot, self.sunk.positions(), &mut self.vertices);
+        coupling::skin::skin_element_centres(&self.centre_runs, &mesh.elements, rods, rot, &mut self.element_centres);
         coupling::skin::skin_leaves(&mesh.leaves, rods, rot, &mut self.leaf_positions);
     }
 }

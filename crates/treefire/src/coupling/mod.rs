@@ -6,10 +6,12 @@
 //!   conserving energy (joules in = joules on the grid, at any resolution);
 //! - [`drag`]: air velocity → drag forces on rod elements;
 //! - [`burnt_mechanics`]: surface state → element radius and mass;
-//! - [`skin`]: mesh, surface-element centres and leaves follow the rods.
+//! - [`skin`]: mesh, surface-element centres and leaves follow the rods
+//!   ([`skin_runs`]: items bound alike, skinned together).
 
 pub mod air;
 pub mod burnt_mechanics;
 pub mod drag;
 pub mod skin;
+pub mod skin_runs;
 pub mod sources;

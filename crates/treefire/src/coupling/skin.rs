@@ -12,6 +12,7 @@
 use glam::{Quat, Vec3};
 use rayon::prelude::*;
 
+use super::skin_runs::SkinRuns;
 use crate::mesh::{LeafAttachments, Skinning, SurfaceElements};
 use crate::rod::RodState;
 
@@ -25,9 +26,9 @@ pub fn element_rotations(rods: &RodState, out: &mut [Quat]) {
 }
 
 /// One skinned point: rest position `p0` on element `e` (rotation `r`), bound to
-/// particles `[a, b]` with weights `w`.
+/// particles `[a, b]` with weights `w` (the per-item form of [`skin_vertices`]).
 #[inline]
-fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2], p0: Vec3) -> Vec3 {
+pub fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2], p0: Vec3) -> Vec3 {
     let (a, b) = (a as usize, b as usize);
     if rods.joint_alive[e] {
         let [wa, wb] = w;
@@ -37,22 +38,56 @@ fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2],
     }
 }
 
+/// Runs of the mesh vertices ([`Skinning`]: one per ring, mostly).
+pub fn vertex_runs(skin: &Skinning) -> SkinRuns {
+    SkinRuns::new(skin.len(), |v| skin.element[v], |v| skin.particle[v], |v| skin.weight[v])
+}
+
+/// Runs of the surface-element centres (one per half rod element, mostly).
+pub fn centre_runs(elements: &SurfaceElements) -> SkinRuns {
+    SkinRuns::new(elements.len(), |i| elements.element[i], |i| [elements.particle[i]; 2], |_| [1.0, 0.0])
+}
+
 /// Skins every vertex from its char-deformed rest position `rest[v]`
-/// ([`crate::mesh::char_deformation::SunkPositions`]) into `vertices`; `rot` from
-/// [`element_rotations`].
-pub fn skin_vertices(skin: &Skinning, rods: &RodState, rot: &[Quat], rest: &[Vec3], vertices: &mut [Vec3]) {
-    (vertices, rest).into_par_iter().enumerate().with_min_len(SKIN_GRAIN).for_each(|(v, (out, &p0))| {
-        let e = skin.element[v] as usize;
-        *out = skin_point(rods, rot[e], e, skin.particle[v], skin.weight[v], p0);
+/// ([`crate::mesh::char_deformation::SunkPositions`]) into `vertices`; `runs` from
+/// [`vertex_runs`], `rot` from [`element_rotations`]. Same values as [`skin_point`]
+/// per vertex.
+pub fn skin_vertices(runs: &SkinRuns, rods: &RodState, rot: &[Quat], rest: &[Vec3], vertices: &mut [Vec3]) {
+    runs.for_each_piece(vertices, SKIN_GRAIN, |run, first, out| {
+        let e = run.element;
+        let (r, [a, b]) = (rot[e], run.particle);
+        let p0s = &rest[first..first + out.len()];
+        let (xb, rb) = (rods.x[b], rods.rest_x[b]);
+        if rods.joint_alive[e] {
+            let (xa, ra, [wa, wb]) = (rods.x[a], rods.rest_x[a], run.weight);
+            for (o, &p0) in out.iter_mut().zip(p0s) {
+                *o = wa * (xa + r * (p0 - ra)) + wb * (xb + r * (p0 - rb));
+            }
+        } else {
+            for (o, &p0) in out.iter_mut().zip(p0s) {
+                *o = xb + r * (p0 - rb);
+            }
+        }
     });
 }
 
-/// Surface-element centres: rigid with their element, about their nearest particle.
-pub fn skin_element_centres(elements: &SurfaceElements, rods: &RodState, rot: &[Quat], out: &mut [Vec3]) {
-    out.par_iter_mut().enumerate().with_min_len(SKIN_GRAIN).for_each(|(i, o)| {
-        let e = elements.element[i] as usize;
-        let p = if rods.joint_alive[e] { elements.particle[i] as usize } else { rods.elem_b[e] as usize };
-        *o = rods.x[p] + rot[e] * (elements.centre[i] - rods.rest_x[p]);
+/// Surface-element centres: rigid with their element, about their nearest particle
+/// (the child particle once the element's joint broke); `runs` from [`centre_runs`].
+pub fn skin_element_centres(
+    runs: &SkinRuns,
+    elements: &SurfaceElements,
+    rods: &RodState,
+    rot: &[Quat],
+    out: &mut [Vec3],
+) {
+    runs.for_each_piece(out, SKIN_GRAIN, |run, first, out| {
+        let e = run.element;
+        let p = if rods.joint_alive[e] { run.particle[0] } else { rods.elem_b[e] as usize };
+        let (r, x, x0) = (rot[e], rods.x[p], rods.rest_x[p]);
+        let centres = &elements.centre[first..first + out.len()];
+        for (o, &c) in out.iter_mut().zip(centres) {
+            *o = x + r * (c - x0);
+        }
     });
 }
 
