@@ -61,38 +61,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             world.step(dt);
         }
         for f in 0..frames {
-            let before: Vec<_> = world
-                .trees
-                .iter()
-                .map(|t| (t.rods.x.clone(), t.rods.q.clone(), t.surface.h.clone(), t.surface.m.clone()))
-                .collect();
             world.step(dt);
-            let mut same = [0usize; 4];
-            let mut tot = [0usize; 2];
-            for (t, (x, q, h, m)) in world.trees.iter().zip(&before) {
-                same[0] += t
-                    .rods
-                    .x
-                    .iter()
-                    .zip(x)
-                    .filter(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits))
-                    .count();
-                same[1] += t
-                    .rods
-                    .q
-                    .iter()
-                    .zip(q)
-                    .filter(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits))
-                    .count();
-                same[2] += t.surface.h.iter().zip(h).filter(|(a, b)| a.to_bits() == b.to_bits()).count();
-                same[3] += t.surface.m.iter().zip(m).filter(|(a, b)| a.to_bits() == b.to_bits()).count();
-                tot[0] += x.len();
-                tot[1] += h.len();
-            }
-            println!(
-                "frame {f}: TT {:.2} ms; unchanged x {}/{} q {} h {}/{} m {}",
-                world.timings.tree_ms, same[0], tot[0], same[1], same[2], tot[1], same[3]
-            );
+            println!("frame {f}: TT {:.2} ms", world.timings.tree_ms);
         }
     });
     let hash = |xs: &mut dyn Iterator<Item = f32>| {

@@ -7,6 +7,7 @@ use std::time::Instant;
 mod checkpoint_state;
 
 use glam::{Quat, Vec3};
+use rayon::prelude::*;
 
 use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
@@ -288,18 +289,17 @@ impl World {
         self.fluid.step(dt);
     }
 
-    /// Stage 4: rods of every tree, pushed by the fire's air.
+    /// Stage 4: rods of every tree, pushed by the fire's air. The trees are
+    /// independent here (each reads the air, writes only its own state), so they run
+    /// side by side: a small tree's solve alone cannot keep every core busy.
     fn tree_dynamics(&mut self, dt: f32) {
-        for tree in &mut self.trees {
-            tree.rod_dynamics(&self.fluid, self.sim.gravity, dt);
-        }
+        let (fluid, gravity) = (&self.fluid, self.sim.gravity);
+        self.trees.par_iter_mut().for_each(|tree| tree.rod_dynamics(fluid, gravity, dt));
     }
 
-    /// Stage 5: mesh follows the rods and the burnt state.
+    /// Stage 5: mesh follows the rods and the burnt state (trees side by side).
     fn skin_and_char(&mut self) {
-        for tree in &mut self.trees {
-            tree.deform();
-        }
+        self.trees.par_iter_mut().for_each(|tree| tree.deform());
     }
 
     /// The metrics row of the current frame.
@@ -327,7 +327,6 @@ impl World {
 
     /// Hottest air cell, °C.
     pub fn max_air_temperature(&self) -> f64 {
-        use rayon::prelude::*;
         let m = self.fluid.temperature_excess().par_iter().with_min_len(1 << 14).cloned().reduce(|| 0.0, f32::max);
         (self.fluid.ambient() + m) as f64
     }
