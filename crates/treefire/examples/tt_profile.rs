@@ -61,8 +61,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             world.step(dt);
         }
         for f in 0..frames {
+            let fact0: u64 = world.trees.iter().map(|t| t.rods.factorisations).sum();
             world.step(dt);
-            println!("frame {f}: TT {:.2} ms", world.timings.tree_ms);
+            let fact: u64 = world.trees.iter().map(|t| t.rods.factorisations).sum::<u64>() - fact0;
+            println!("frame {f}: TT {:.2} ms, {fact} factorisations (5 trees)", world.timings.tree_ms);
         }
     });
     let hash = |xs: &mut dyn Iterator<Item = f32>| {

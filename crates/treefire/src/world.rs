@@ -130,6 +130,8 @@ impl BurningTree {
     }
 
     /// Stage 4: burnt state → stiffness and mass, drag from the air, solve, break.
+    /// Never inlined, so that profilers can count it on its own (as `deform`).
+    #[inline(never)]
     fn rod_dynamics(&mut self, fluid: &FluidSolver, gravity: f32, dt: f32) {
         let p = &self.rod_params;
         self.burnt.apply(&self.surface, &self.model.mesh.elements, &mut self.rods);
@@ -194,6 +196,7 @@ impl BurningTree {
     }
 
     /// Stage 5: char deformation of the mesh ([P17] Eq. 14), then skinning to the rods.
+    #[inline(never)]
     fn deform(&mut self) {
         let s = &self.surface;
         let mesh = &self.model.mesh;
