@@ -12,6 +12,7 @@
 use rayon::prelude::*;
 
 use crate::combustion::SurfaceState;
+use crate::mesh::char_deformation::set_flags;
 use crate::mesh::{ElementKind, SurfaceElements};
 use crate::rod::RodState;
 
@@ -175,7 +176,7 @@ impl BurntMechanics {
             return;
         }
         let (ne, np) = (self.element_dirty.len(), self.particle_dirty.len());
-        for (i, _) in self.changed.iter().enumerate().filter(|(_, &c)| c) {
+        for i in set_flags(&self.changed) {
             let (e, p) = (elements.element[i] as usize, elements.particle[i] as usize);
             if e < ne {
                 self.element_dirty[e] = true;

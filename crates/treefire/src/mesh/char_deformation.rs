@@ -76,6 +76,16 @@ pub fn sunk_position(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], v
     skin.rest_position[v] - skin.rest_normal[v] * sink
 }
 
+/// Indices of the set flags, skipping clear blocks of 64 with one OR-reduction each
+/// (most of a tree's bark does not change in a frame).
+pub fn set_flags(flags: &[bool]) -> impl Iterator<Item = usize> + '_ {
+    flags
+        .chunks(64)
+        .enumerate()
+        .filter(|(_, c)| c.iter().fold(false, |a, &f| a | f))
+        .flat_map(|(k, c)| c.iter().enumerate().filter(|(_, &f)| f).map(move |(i, _)| 64 * k + i))
+}
+
 /// Triangles per rayon task in [`SunkPositions::update`].
 const CHAR_GRAIN: usize = 8192;
 
@@ -142,7 +152,7 @@ impl SunkPositions {
         );
         let mut any = all;
         if !all {
-            for (t, _) in self.changed.iter().enumerate().filter(|(_, &c)| c) {
+            for t in set_flags(&self.changed) {
                 triangles[t].iter().for_each(|&v| self.dirty[v as usize] = true);
                 any = true;
             }
@@ -197,6 +207,16 @@ mod tests {
         assert!(out[0].x > 0.0 && out[0].x <= 0.01);
         deform(&skin, &around, &[0.004], &mut out);
         assert!((out[0].x - 0.006).abs() < 1e-7);
+    }
+
+    #[test]
+    fn set_flags_lists_every_set_flag_in_order() {
+        let mut f = vec![false; 200];
+        for i in [0, 63, 64, 130, 199] {
+            f[i] = true;
+        }
+        assert_eq!(set_flags(&f).collect::<Vec<_>>(), vec![0, 63, 64, 130, 199]);
+        assert_eq!(set_flags(&[false; 70]).count(), 0);
     }
 
     #[test]
