@@ -127,6 +127,7 @@ impl BurningTree {
     pub fn set_rod_params(&mut self, p: &RodParams, gravity: f32) {
         self.rods = Self::build_rods(&self.model, p, self.params.rho, gravity);
         self.rod_params = p.clone();
+        self.burnt.invalidate();
     }
 
     /// Stage 4: burnt state → stiffness and mass, drag from the air, solve, break.
