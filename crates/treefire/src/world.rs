@@ -7,12 +7,14 @@ use std::time::Instant;
 mod checkpoint_state;
 
 use glam::{Quat, Vec3};
+use rayon::prelude::*;
 
 use crate::combustion::radiation::FlameSources;
 use crate::combustion::{flame_contact, LeafState, SurfaceSources, SurfaceState};
 use crate::coupling;
+use crate::coupling::skin_runs::SkinRuns;
 use crate::fluid::FluidSolver;
-use crate::mesh::char_deformation::{self, VertexTriangles};
+use crate::mesh::char_deformation::{SunkPositions, VertexTriangles};
 use crate::metrics::{self, MetricsRow, SurfaceTotals};
 use crate::model::TreeModel;
 use crate::params::{CombustionParams, RodParams, SimulationParams};
@@ -59,9 +61,12 @@ pub struct BurningTree {
     leaf_t_air: Vec<f32>,
     leaf_air_speed: Vec<f32>,
     leaf_sources: SurfaceSources,
-    /// Char offset H_off per surface element, m ([P17] Eq. 14).
-    h_off: Vec<f32>,
+    /// Char-deformed rest positions of the vertices ([P17] Eq. 14), kept across frames.
+    sunk: SunkPositions,
     around: VertexTriangles,
+    /// Vertices and surface-element centres bound alike, skinned together.
+    vertex_runs: SkinRuns,
+    centre_runs: SkinRuns,
     exposure_next: Vec<f32>,
     /// Per rod element: rotation since rest (skinning), drag force, joint strain.
     rotation: Vec<Quat>,
@@ -96,8 +101,10 @@ impl BurningTree {
             leaf_t_air: vec![t_amb; nl],
             leaf_air_speed: vec![0.0; nl],
             leaf_sources: SurfaceSources::new(nl),
-            h_off: vec![0.0; n],
+            sunk: SunkPositions::new(n, model.mesh.vertex_count()),
             around: VertexTriangles::new(&model.mesh.triangles, model.mesh.vertex_count()),
+            vertex_runs: coupling::skin::vertex_runs(&model.mesh.skin),
+            centre_runs: coupling::skin::centre_runs(el),
             exposure_next: vec![0.0; n],
             rotation: vec![Quat::IDENTITY; ne],
             elem_drag: vec![Vec3::ZERO; ne],
@@ -120,9 +127,12 @@ impl BurningTree {
     pub fn set_rod_params(&mut self, p: &RodParams, gravity: f32) {
         self.rods = Self::build_rods(&self.model, p, self.params.rho, gravity);
         self.rod_params = p.clone();
+        self.burnt.invalidate();
     }
 
     /// Stage 4: burnt state → stiffness and mass, drag from the air, solve, break.
+    /// Never inlined, so that profilers can count it on its own (as `deform`).
+    #[inline(never)]
     fn rod_dynamics(&mut self, fluid: &FluidSolver, gravity: f32, dt: f32) {
         let p = &self.rod_params;
         self.burnt.apply(&self.surface, &self.model.mesh.elements, &mut self.rods);
@@ -187,14 +197,15 @@ impl BurningTree {
     }
 
     /// Stage 5: char deformation of the mesh ([P17] Eq. 14), then skinning to the rods.
+    #[inline(never)]
     fn deform(&mut self) {
         let s = &self.surface;
         let mesh = &self.model.mesh;
         let (rods, rot) = (&self.rods, &mut self.rotation);
-        char_deformation::char_offsets(&s.h0, &s.h, &s.h_c, &mut self.h_off);
+        self.sunk.update(&mesh.skin, &self.around, &mesh.triangles, &s.h0, &s.h, &s.h_c);
         coupling::skin::element_rotations(rods, rot);
-        coupling::skin::char_and_skin_vertices(&mesh.skin, &self.around, &self.h_off, rods, rot, &mut self.vertices);
-        coupling::skin::skin_element_centres(&mesh.elements, rods, rot, &mut self.element_centres);
+        coupling::skin::skin_vertices(&self.vertex_runs, rods, rot, self.sunk.positions(), &mut self.vertices);
+        coupling::skin::skin_element_centres(&self.centre_runs, &mesh.elements, rods, rot, &mut self.element_centres);
         coupling::skin::skin_leaves(&mesh.leaves, rods, rot, &mut self.leaf_positions);
     }
 }
@@ -282,18 +293,17 @@ impl World {
         self.fluid.step(dt);
     }
 
-    /// Stage 4: rods of every tree, pushed by the fire's air.
+    /// Stage 4: rods of every tree, pushed by the fire's air. The trees are
+    /// independent here (each reads the air, writes only its own state), so they run
+    /// side by side: a small tree's solve alone cannot keep every core busy.
     fn tree_dynamics(&mut self, dt: f32) {
-        for tree in &mut self.trees {
-            tree.rod_dynamics(&self.fluid, self.sim.gravity, dt);
-        }
+        let (fluid, gravity) = (&self.fluid, self.sim.gravity);
+        self.trees.par_iter_mut().for_each(|tree| tree.rod_dynamics(fluid, gravity, dt));
     }
 
-    /// Stage 5: mesh follows the rods and the burnt state.
+    /// Stage 5: mesh follows the rods and the burnt state (trees side by side).
     fn skin_and_char(&mut self) {
-        for tree in &mut self.trees {
-            tree.deform();
-        }
+        self.trees.par_iter_mut().for_each(|tree| tree.deform());
     }
 
     /// The metrics row of the current frame.
@@ -321,7 +331,6 @@ impl World {
 
     /// Hottest air cell, °C.
     pub fn max_air_temperature(&self) -> f64 {
-        use rayon::prelude::*;
         let m = self.fluid.temperature_excess().par_iter().with_min_len(1 << 14).cloned().reduce(|| 0.0, f32::max);
         (self.fluid.ambient() + m) as f64
     }
