@@ -299,6 +299,15 @@ pub struct FluidParams {
     pub sparse_temperature: f32,
     /// Quiet threshold of the smoke density for active tiles. Range [0, 1], default 1e-4.
     pub sparse_smoke: f32,
+    /// Smagorinsky constant C_s of the sub-grid eddy diffusivity of T and S,
+    /// α_t = (C_s Δ)²|S̄|/Pr_t (docs/physics.md "Plume model (session 4)");
+    /// 0 turns the model off ([P17]: molecular α only). Unitless, range [0, 1], default 0.2.
+    pub smagorinsky: f32,
+    /// Turbulent Prandtl (and Schmidt) number Pr_t of the eddy diffusivity. Unitless, range [0.1, 10], default 0.5.
+    pub turbulent_prandtl: f32,
+    /// Ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of the Boussinesq β·ΔT of [P17]
+    /// (docs/physics.md "Plume model (session 4)"). Default true.
+    pub ideal_gas_buoyancy: bool,
 }
 
 impl Default for FluidParams {
@@ -319,6 +328,9 @@ impl Default for FluidParams {
             sparse: true,
             sparse_temperature: 0.01,
             sparse_smoke: 1e-4,
+            smagorinsky: 0.2,
+            turbulent_prandtl: 0.5,
+            ideal_gas_buoyancy: true,
         }
     }
 }
@@ -340,6 +352,8 @@ impl FluidParams {
         check_count("fire.multigrid_cycles", self.multigrid_cycles as u64, 1, 100)?;
         c("sparse_temperature", self.sparse_temperature, 0.0, 10.0, "K")?;
         c("sparse_smoke", self.sparse_smoke, 0.0, 1.0, "")?;
+        c("smagorinsky", self.smagorinsky, 0.0, 1.0, "")?;
+        c("turbulent_prandtl", self.turbulent_prandtl, 0.1, 10.0, "")?;
         Ok(())
     }
 }

@@ -6,7 +6,8 @@
 //! 3. forces: buoyancy, vorticity confinement, damping — `forces`;
 //! 4. project: divergence → solve (Jacobi / multigrid / MG-PCG) → subtract gradient — `projection`;
 //! 5. advect T and S (one fused pass) — `advect`;
-//! 6. diffuse, cool and add the splatted sources s_T, s_S — `temperature`, `splat`.
+//! 6. diffuse (molecular + sub-grid eddy, `turbulence`), cool and add the splatted sources s_T, s_S —
+//!    `temperature`, `splat`.
 
 pub mod advect;
 pub mod emitter;
@@ -23,6 +24,7 @@ pub mod stencil;
 pub mod temperature;
 pub mod tiles;
 pub mod trace;
+pub mod turbulence;
 pub mod velocity;
 
 pub use emitter::{Emitter, FireEmitter, HeatCurve, HeatEmitter, WindEmitter};

@@ -9,6 +9,7 @@ use super::forces::{add_forces, downsample_pair, ForceCoefficients, ForceScratch
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
+use super::turbulence::{eddy_diffusivity, eddy_scalar_pass, eddy_substeps, ideal_gas_buoyancy, EddyFields, EddyModel, EddyPass};
 use super::velocity::{all_finite, centre_velocity, divergence, rms, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
@@ -67,6 +68,8 @@ pub struct FluidSolver {
     zero_row: Vec<f32>,
     /// Per scalar row (j, k): 1 when the diffusion must compute it.
     diffuse_rows: Vec<u8>,
+    /// Sub-grid eddy diffusivity α_t per velocity cell, m² s⁻¹ (`turbulence`).
+    eddy: Vec<f32>,
     timings: StageTimings,
     /// Clock of the stage timings (`None`: wall clock).
     stage_clock: Option<fn() -> Duration>,
@@ -124,6 +127,7 @@ impl FluidSolver {
             projection: Projection::new(d),
             zero_row: vec![0.0; sd.nx.max(d.nx + 1)],
             diffuse_rows: vec![1; sd.ny * sd.nz],
+            eddy: vec![0.0; d.len()],
             timings: StageTimings::default(),
             stage_clock: None,
         })
@@ -216,6 +220,9 @@ impl FluidSolver {
         let sd = self.domain.scalar_dims();
         let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
         downsample_pair([&self.temp, &self.smoke], sd, up, coarse, d);
+        if self.params.ideal_gas_buoyancy {
+            ideal_gas_buoyancy(&mut self.forces.coarse_t, d, self.ambient);
+        }
         if self.params.vorticity > 0.0 {
             centre_velocity(&self.vel, d, &mut self.centred);
         }
@@ -262,6 +269,10 @@ impl FluidSolver {
 
     /// α∇²T (explicit, substepped so that α·dt/dx² ≤ 1/6), cooling, sources.
     fn diffuse_and_cool(&mut self, dt: f32) {
+        if self.params.smagorinsky > 0.0 {
+            self.diffuse_eddy_and_cool(dt);
+            return;
+        }
         let sd = self.domain.scalar_dims();
         let h = self.domain.scalar_dx();
         let n = diffusion_substeps(self.params.alpha, dt, h);
@@ -288,6 +299,47 @@ impl FluidSolver {
             std::mem::swap(&mut self.temp, &mut self.temp_tmp);
         }
         std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);
+    }
+
+    /// (α + α_t)∇·∇ of T and S with the Smagorinsky α_t of the projected
+    /// velocity (in `centred` since the scalar advection), conservative,
+    /// explicit, substepped; cooling and sources on the last substep.
+    fn diffuse_eddy_and_cool(&mut self, dt: f32) {
+        let (sd, d) = (self.domain.scalar_dims(), self.domain.dims);
+        let h = self.domain.scalar_dx();
+        let p = &self.params;
+        let m = EddyModel { cs: p.smagorinsky, prandtl: p.turbulent_prandtl };
+        let top = eddy_diffusivity(&self.centred, d, self.domain.dx, m, &mut self.eddy);
+        let n = eddy_substeps(p.alpha + top, dt, h);
+        let sub = dt / n as f32;
+        let rows_on = match self.scalar_scratch.activity() {
+            Some(act) => {
+                act.rows_near_active(sd, n as usize, &mut self.diffuse_rows);
+                Some(&self.diffuse_rows[..])
+            }
+            None => None,
+        };
+        for s in 0..n {
+            let last = s + 1 == n;
+            let c = EddyPass {
+                k: sub / (h * h),
+                alpha: p.alpha,
+                gamma_dt: if last { p.gamma * dt } else { 0.0 },
+                inv_t_ref: 1.0 / p.cooling_reference,
+                last,
+            };
+            let f = EddyFields {
+                t_in: &self.temp,
+                t_out: &mut self.temp_tmp,
+                s_in: &self.smoke,
+                s_out: &mut self.smoke_tmp,
+                heat_src: &mut self.heat_src,
+                smoke_src: &mut self.smoke_src,
+            };
+            eddy_scalar_pass(f, &self.eddy, d, self.domain.upsample, sd, c, &self.zero_row, rows_on);
+            std::mem::swap(&mut self.temp, &mut self.temp_tmp);
+            std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);
+        }
     }
 
     fn debug_check(&self, stage: &str) {

@@ -1,0 +1,386 @@
+//! The plume model of session 4 (docs/physics.md "Plume model (session 4)"):
+//! what the coarse fire grid does not resolve.
+//!
+//! - Sub-grid mixing: a Smagorinsky (1963) eddy diffusivity for T and S,
+//!   α_t = (C_s Δ)²·|S̄| / Pr_t, with |S̄| = √(2 S̄ᵢⱼ S̄ᵢⱼ) the resolved strain
+//!   rate of the velocity grid and Δ its cell size, added to the molecular α
+//!   in a conservative (flux-form) explicit diffusion of T and S that also
+//!   does the cooling and sources of `temperature::scalar_pass`.
+//! - Ideal-gas buoyancy: the buoyant acceleration of a parcel is
+//!   g·ΔT/T (T absolute), not the Boussinesq g·ΔT/T_amb.
+//!
+//! Departure from [P17]: §5 and Table 2 diffuse T with the molecular
+//! α = 0.8e-4 m² s⁻¹ only and use the Boussinesq buoyancy of Fedkiw et al.
+//! 2001, because [P17] runs at 64³ over a single tree; at that resolution the
+//! plume's entrainment of cold air is sub-grid, and without a model of it
+//! the plume stays at the flame temperature to the top of the domain
+//! (measured: 650–830 K excess at 3–7 m for a 6 MW source, Heskestad
+//! predicts 250–1400 K less; tests/fluid_plume_correlation.rs).
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::grid::Dims;
+use super::simd::with_avx2;
+use super::temperature::{radiative_cooling, FLUSH_KELVIN, FLUSH_SMOKE, MAX_DIFFUSION_NUMBER};
+
+/// Most explicit substeps of the eddy diffusion per step; beyond, α_t is
+/// capped so that each substep stays stable (r ≤ 1/6).
+pub const MAX_EDDY_SUBSTEPS: u32 = 4;
+
+/// Longest scalar row the pass supports (2 × the largest velocity resolution).
+pub const MAX_ROW: usize = 512;
+
+/// Celsius to kelvin offset.
+pub const KELVIN: f32 = 273.15;
+
+/// |S̄| = √(2 S̄ᵢⱼ S̄ᵢⱼ), s⁻¹, from the velocity gradient `g[i][j]` = ∂uᵢ/∂xⱼ
+/// (S̄ᵢⱼ = ½(∂uᵢ/∂xⱼ + ∂uⱼ/∂xᵢ); Smagorinsky 1963).
+#[inline(always)]
+pub fn strain_rate(g: [[f32; 3]; 3]) -> f32 {
+    let d = g[0][0] * g[0][0] + g[1][1] * g[1][1] + g[2][2] * g[2][2];
+    let (a, b, c) = (g[0][1] + g[1][0], g[0][2] + g[2][0], g[1][2] + g[2][1]);
+    (2.0 * d + a * a + b * b + c * c).sqrt()
+}
+
+/// Smagorinsky eddy diffusivity α_t = (C_s Δ)² |S̄| / Pr_t, m² s⁻¹.
+/// `cs`: Smagorinsky constant, `delta`: filter width (cell size), m,
+/// `strain`: |S̄|, s⁻¹, `prandtl`: turbulent Prandtl (= Schmidt) number.
+#[inline(always)]
+pub fn smagorinsky_diffusivity(cs: f32, delta: f32, strain: f32, prandtl: f32) -> f32 {
+    let l = cs * delta;
+    l * l * strain / prandtl
+}
+
+/// Ideal-gas buoyant excess: the ΔT that, times the Boussinesq β = g/T_amb,
+/// gives g·ΔT/(T_amb + ΔT): ΔT / (1 + ΔT/T_amb) (T_amb in K, `inv_t_amb_k` =
+/// 1/T_amb). The denominator is kept ≥ 0.05 so a (non-physical) excess near
+/// −T_amb cannot blow up.
+#[inline(always)]
+pub fn ideal_gas_excess(excess: f32, inv_t_amb_k: f32) -> f32 {
+    excess / (1.0 + excess * inv_t_amb_k).max(0.05)
+}
+
+/// Replaces each coarse ΔT by its [`ideal_gas_excess`] (the buoyancy input).
+pub fn ideal_gas_buoyancy(coarse_t: &mut [f32], d: Dims, ambient_celsius: f32) {
+    let inv = 1.0 / (ambient_celsius + KELVIN).max(1.0);
+    coarse_t[..d.len()].par_chunks_mut(d.slab()).for_each(|s| {
+        with_avx2(|| s.iter_mut().for_each(|t| *t = ideal_gas_excess(*t, inv)))
+    });
+}
+
+/// Coefficients of the sub-grid model.
+#[derive(Debug, Clone, Copy)]
+pub struct EddyModel {
+    /// Smagorinsky constant C_s.
+    pub cs: f32,
+    /// Turbulent Prandtl number Pr_t (used as the Schmidt number of smoke too).
+    pub prandtl: f32,
+}
+
+/// The clamped neighbour rows (x handled in the row) of row (j, k): centre,
+/// y−, y+, z−, z+ (one-sided at the walls, as the vorticity of `forces`).
+#[inline(always)]
+fn clamped_rows<T>(f: &[T], d: Dims, j: usize, k: usize) -> [&[T]; 5] {
+    let r = |jj: usize, kk: usize| &f[d.idx(0, jj, kk)..d.idx(0, jj, kk) + d.nx];
+    [
+        r(j, k),
+        r(j.saturating_sub(1), k),
+        r((j + 1).min(d.ny - 1), k),
+        r(j, k.saturating_sub(1)),
+        r(j, (k + 1).min(d.nz - 1)),
+    ]
+}
+
+/// Eddy diffusivity α_t per velocity cell into `out` from the centred
+/// velocity (central differences, clamped at the walls; Δ = `dx`). Returns
+/// the largest value, m² s⁻¹.
+pub fn eddy_diffusivity(centred: &[Vec3A], d: Dims, dx: f32, m: EddyModel, out: &mut [f32]) -> f32 {
+    let inv2h = 0.5 / dx;
+    out[..d.len()]
+        .par_chunks_mut(d.slab())
+        .enumerate()
+        .map(|(k, o)| {
+            with_avx2(|| {
+                let mut top = 0.0f32;
+                for j in 0..d.ny {
+                    let [c, ym, yp, zm, zp] = clamped_rows(centred, d, j, k);
+                    let o = &mut o[j * d.nx..(j + 1) * d.nx];
+                    for i in 0..d.nx {
+                        let (xm, xp) = (c[i.saturating_sub(1)], c[(i + 1).min(d.nx - 1)]);
+                        let (gx, gy, gz) = ((xp - xm) * inv2h, (yp[i] - ym[i]) * inv2h, (zp[i] - zm[i]) * inv2h);
+                        let g = [[gx.x, gy.x, gz.x], [gx.y, gy.y, gz.y], [gx.z, gy.z, gz.z]];
+                        let a = smagorinsky_diffusivity(m.cs, dx, strain_rate(g), m.prandtl);
+                        o[i] = a;
+                        top = top.max(a);
+                    }
+                }
+                top
+            })
+        })
+        .reduce(|| 0.0, f32::max)
+}
+
+/// Explicit substeps of the eddy diffusion for the largest total diffusivity
+/// `alpha_max` (m² s⁻¹) over `dt` on cells of size `h`: r ≤ 1/6 per
+/// substep, at most [`MAX_EDDY_SUBSTEPS`].
+pub fn eddy_substeps(alpha_max: f32, dt: f32, h: f32) -> u32 {
+    let r = alpha_max * dt / (h * h);
+    ((r / MAX_DIFFUSION_NUMBER).ceil() as u32).clamp(1, MAX_EDDY_SUBSTEPS)
+}
+
+/// Coefficients of one [`eddy_scalar_pass`].
+#[derive(Debug, Clone, Copy)]
+pub struct EddyPass {
+    /// dt_sub / h², s m⁻² (r = α·k per cell, capped at 1/6).
+    pub k: f32,
+    /// Molecular diffusivity α, m² s⁻¹ (T only).
+    pub alpha: f32,
+    /// γ·dt on the last substep, else 0.
+    pub gamma_dt: f32,
+    /// 1/T_ref, K⁻¹.
+    pub inv_t_ref: f32,
+    /// Whether this is the last substep (cooling, flush and sources).
+    pub last: bool,
+}
+
+/// The scalar fields of one pass: inputs, outputs and the splat sources
+/// (consumed on the last substep).
+pub struct EddyFields<'a> {
+    /// ΔT in, K.
+    pub t_in: &'a [f32],
+    /// ΔT out, K.
+    pub t_out: &'a mut [f32],
+    /// S in.
+    pub s_in: &'a [f32],
+    /// S out.
+    pub s_out: &'a mut [f32],
+    /// Heat source, K per cell (reset to 0 on the last substep).
+    pub heat_src: &'a mut [f32],
+    /// Smoke source per cell (reset to 0 on the last substep).
+    pub smoke_src: &'a mut [f32],
+}
+
+/// Fills `r[..n]` with the per-cell diffusion numbers of fine row (j, k),
+/// `fine_alpha + α_t` of the coarse cell times `k`, capped at 1/6.
+#[inline(always)]
+fn expand(r: &mut [f32], alpha_t: &[f32], cd: Dims, up: usize, j: usize, k: usize, fine_alpha: f32, kk: f32) {
+    let row = &alpha_t[cd.idx(0, j / up, k / up)..][..cd.nx];
+    for (ci, &a) in row.iter().enumerate() {
+        let v = ((fine_alpha + a) * kk).min(MAX_DIFFUSION_NUMBER);
+        for q in 0..up {
+            r[ci * up + q] = v;
+        }
+    }
+}
+
+/// One explicit substep of ∂φ/∂t = ∇·((α + α_t)∇φ) for φ = ΔT (with the
+/// molecular α) and φ = S (α_t only), in flux form: the flux between
+/// neighbours p, q is ½(r_p + r_q)(φ_q − φ_p), so Σφ is conserved up to the
+/// zero-ghost outer boundary. On the last substep ΔT is also cooled
+/// (`temperature::radiative_cooling`) and both get their sources, exactly as
+/// `temperature::scalar_pass` does.
+///
+/// `alpha_t`: α_t per velocity cell (dims `cd`), `up` scalar cells per
+/// velocity cell, `d` the scalar dims (nx ≤ [`MAX_ROW`]), `zero` a zero row.
+/// `rows_on` as in `scalar_pass`: a row flagged 0 has ΔT = S = 0 on it and
+/// its four neighbour rows, so its result is its sources alone.
+#[allow(clippy::too_many_arguments)]
+pub fn eddy_scalar_pass(
+    f: EddyFields,
+    alpha_t: &[f32],
+    cd: Dims,
+    up: usize,
+    d: Dims,
+    c: EddyPass,
+    zero: &[f32],
+    rows_on: Option<&[u8]>,
+) {
+    assert!(d.nx <= MAX_ROW && d.nx >= 2, "scalar rows of {} cells (2..={MAX_ROW} supported)", d.nx);
+    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k] != 0);
+    let slab = d.slab();
+    let EddyFields { t_in, t_out, s_in, s_out, heat_src, smoke_src } = f;
+    let nx = d.nx;
+    t_out[..d.len()]
+        .par_chunks_mut(slab)
+        .zip(s_out[..d.len()].par_chunks_mut(slab))
+        .zip(heat_src[..d.len()].par_chunks_mut(slab).zip(smoke_src[..d.len()].par_chunks_mut(slab)))
+        .enumerate()
+        .for_each(|(k, ((to, so), (hs, ss)))| {
+            with_avx2(|| {
+                // Per-cell r (molecular + eddy for T, eddy for S) of the row
+                // and its four neighbour rows; faces average two cells.
+                let mut rt = [[0.0f32; MAX_ROW]; 5];
+                let mut rs = [[0.0f32; MAX_ROW]; 5];
+                for j in 0..d.ny {
+                    let rr = j * nx..(j + 1) * nx;
+                    let (to, so, hs, ss) = (&mut to[rr.clone()], &mut so[rr.clone()], &mut hs[rr.clone()], &mut ss[rr]);
+                    if !on(j, k) {
+                        // Zero fields around: the result is the sources (last
+                        // substep) or zero.
+                        if c.last {
+                            sources_only(to, hs);
+                            for (o, s) in so.iter_mut().zip(ss.iter_mut()) {
+                                *o = if *s >= FLUSH_SMOKE { *s } else { 0.0 };
+                                *s = 0.0;
+                            }
+                        } else {
+                            to.fill(0.0);
+                            so.fill(0.0);
+                        }
+                        continue;
+                    }
+                    let nb = [
+                        (j, k),
+                        (j.saturating_sub(1), k),
+                        ((j + 1).min(d.ny - 1), k),
+                        (j, k.saturating_sub(1)),
+                        (j, (k + 1).min(d.nz - 1)),
+                    ];
+                    for (q, &(jj, kk)) in nb.iter().enumerate() {
+                        expand(&mut rt[q], alpha_t, cd, up, jj, kk, c.alpha, c.k);
+                        expand(&mut rs[q], alpha_t, cd, up, jj, kk, 0.0, c.k);
+                    }
+                    let tr = rows_zero(t_in, d, j, k, zero);
+                    diffuse_row(to, tr, &rt, nx);
+                    let sr = rows_zero(s_in, d, j, k, zero);
+                    diffuse_row(so, sr, &rs, nx);
+                    let cool = c.last && c.gamma_dt > 0.0;
+                    for v in to.iter_mut() {
+                        let x = if cool && *v != 0.0 { radiative_cooling(*v, c.gamma_dt, c.inv_t_ref) } else { *v };
+                        *v = if x.abs() < FLUSH_KELVIN { 0.0 } else { x };
+                    }
+                    if c.last {
+                        for (o, s) in to.iter_mut().zip(hs.iter_mut()) {
+                            *o += *s;
+                            *s = 0.0;
+                        }
+                        for (o, s) in so.iter_mut().zip(ss.iter_mut()) {
+                            let v = *o + *s;
+                            *o = if v >= FLUSH_SMOKE { v } else { 0.0 };
+                            *s = 0.0;
+                        }
+                    } else {
+                        so.iter_mut().for_each(|v| *v = if *v >= FLUSH_SMOKE { *v } else { 0.0 });
+                    }
+                }
+            })
+        });
+}
+
+/// out = src, src = 0 (a row with zero fields around it).
+#[inline(always)]
+fn sources_only(out: &mut [f32], src: &mut [f32]) {
+    out.copy_from_slice(src);
+    src.fill(0.0);
+}
+
+/// Row (j, k) of `f` and its four neighbour rows, zero rows outside the box
+/// (the ambient ghost: ΔT = 0, S = 0).
+#[inline(always)]
+fn rows_zero<'a>(f: &'a [f32], d: Dims, j: usize, k: usize, zero: &'a [f32]) -> [&'a [f32]; 5] {
+    super::stencil::rows(f, d, j, k, zero)
+}
+
+/// out_i = φ_i + Σ_q ½(r_i + r_q)(φ_q − φ_i) over the six neighbours; the
+/// ghost beyond the x ends is 0 with the cell's own r (`r[1..5]` at the y/z
+/// walls are the clamped rows' r, whose average with r_i is the same kind of
+/// face value).
+#[inline(always)]
+fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: &[[f32; MAX_ROW]; 5], n: usize) {
+    let (c, ym, yp, zm, zp) = (&p[0][..n], &p[1][..n], &p[2][..n], &p[3][..n], &p[4][..n]);
+    let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], &r[1][..n], &r[2][..n], &r[3][..n], &r[4][..n]);
+    let out = &mut out[..n];
+    let side = |i: usize| {
+        let ci = c[i];
+        0.5 * ((rc[i] + rym[i]) * (ym[i] - ci)
+            + (rc[i] + ryp[i]) * (yp[i] - ci)
+            + (rc[i] + rzm[i]) * (zm[i] - ci)
+            + (rc[i] + rzp[i]) * (zp[i] - ci))
+    };
+    // Ends: the outside neighbour is the zero ghost across a face of r_i.
+    out[0] = c[0] + side(0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
+    out[n - 1] = c[n - 1] + side(n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
+    let m = n - 2;
+    let (cl, cc, cr) = (&c[..m], &c[1..=m], &c[2..]);
+    let (rl, r0, rr) = (&rc[..m], &rc[1..=m], &rc[2..]);
+    let (ym, yp, zm, zp) = (&ym[1..=m], &yp[1..=m], &zm[1..=m], &zp[1..=m]);
+    let (rym, ryp, rzm, rzp) = (&rym[1..=m], &ryp[1..=m], &rzm[1..=m], &rzp[1..=m]);
+    let out = &mut out[1..=m];
+    for i in 0..m {
+        let ci = cc[i];
+        let s = (r0[i] + rl[i]) * (cl[i] - ci)
+            + (r0[i] + rr[i]) * (cr[i] - ci)
+            + (r0[i] + rym[i]) * (ym[i] - ci)
+            + (r0[i] + ryp[i]) * (yp[i] - ci)
+            + (r0[i] + rzm[i]) * (zm[i] - ci)
+            + (r0[i] + rzp[i]) * (zp[i] - ci);
+        out[i] = ci + 0.5 * s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strain_of_shear_and_rotation() {
+        // Simple shear u = γ̇·y: |S̄| = γ̇; solid rotation has no strain.
+        let shear = [[0.0, 3.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        assert!((strain_rate(shear) - 3.0).abs() < 1e-6);
+        let rot = [[0.0, -2.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        assert_eq!(strain_rate(rot), 0.0);
+    }
+
+    #[test]
+    fn ideal_gas_buoyancy_is_g_dt_over_t() {
+        // 1080 K above 293.15 K: g·ΔT/T = 9.81·1080/1373.15 = 7.72 m s⁻², with β = g/T_amb.
+        let beta = 9.81 / 293.15;
+        let a = beta * ideal_gas_excess(1080.0, 1.0 / 293.15);
+        assert!((a - 7.716).abs() < 0.01, "{a}");
+        // Small excess: Boussinesq.
+        assert!((ideal_gas_excess(1.0, 1.0 / 293.15) - 1.0).abs() < 0.004);
+    }
+
+    #[test]
+    fn eddy_diffusion_conserves_heat_and_smoke() {
+        let d = Dims::new(8, 6, 5);
+        let cd = Dims::new(4, 3, 3);
+        let n = d.len();
+        let t_in: Vec<f32> = (0..n).map(|q| if (q * 7919) % 13 < 4 { 100.0 + q as f32 } else { 0.0 }).collect();
+        // Zero near the walls so no heat leaves through the zero ghost.
+        let interior = |q: usize| {
+            let (i, j, k) = (q % d.nx, (q / d.nx) % d.ny, q / d.slab());
+            i > 0 && i + 1 < d.nx && j > 0 && j + 1 < d.ny && k > 0 && k + 1 < d.nz
+        };
+        let t_in: Vec<f32> = t_in.iter().enumerate().map(|(q, &v)| if interior(q) { v } else { 0.0 }).collect();
+        let s_in: Vec<f32> = t_in.iter().map(|v| v * 0.01).collect();
+        let alpha_t: Vec<f32> = (0..cd.len()).map(|q| 0.01 * (1 + q % 5) as f32).collect();
+        let (mut t_out, mut s_out, mut hs, mut ss) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let c = EddyPass { k: 0.03 / (0.05 * 0.05), alpha: 1e-4, gamma_dt: 0.0, inv_t_ref: 1e-3, last: true };
+        let f = EddyFields {
+            t_in: &t_in,
+            t_out: &mut t_out,
+            s_in: &s_in,
+            s_out: &mut s_out,
+            heat_src: &mut hs,
+            smoke_src: &mut ss,
+        };
+        eddy_scalar_pass(f, &alpha_t, cd, 2, d, c, &[0.0; 16], None);
+        let sum = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>();
+        assert!((sum(&t_out) - sum(&t_in)).abs() < 1e-3 * sum(&t_in), "{} vs {}", sum(&t_out), sum(&t_in));
+        assert!((sum(&s_out) - sum(&s_in)).abs() < 1e-3 * sum(&s_in));
+        // It did diffuse, and stayed within the input's bounds (r ≤ 1/6).
+        assert!(t_out.iter().zip(&t_in).any(|(a, b)| (a - b).abs() > 1.0));
+        let max_in = t_in.iter().fold(0.0f32, |m, &v| m.max(v));
+        assert!(t_out.iter().all(|&v| (0.0..=max_in).contains(&v)));
+    }
+
+    #[test]
+    fn substeps_are_capped() {
+        assert_eq!(eddy_substeps(0.0, 0.03, 0.07), 1);
+        assert_eq!(eddy_substeps(1.0, 0.03, 0.07), MAX_EDDY_SUBSTEPS);
+        let n = eddy_substeps(0.05, 0.03, 0.073);
+        assert!(0.05 * 0.03 / n as f32 / (0.073 * 0.073) <= MAX_DIFFUSION_NUMBER + 1e-6);
+    }
+}
