@@ -9,7 +9,10 @@ use super::forces::{add_forces, downsample_pair, ForceCoefficients, ForceScratch
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
-use super::turbulence::{eddy_diffusivity, eddy_scalar_pass, eddy_substeps, ideal_gas_buoyancy, EddyFields, EddyModel, EddyPass};
+use super::turbulence::{
+    eddy_diffusivity, eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, ideal_gas_buoyancy, EddyFields, EddyModel,
+    EddyPass,
+};
 use super::velocity::{all_finite, centre_velocity, divergence, rms, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
@@ -70,6 +73,8 @@ pub struct FluidSolver {
     diffuse_rows: Vec<u8>,
     /// Sub-grid eddy diffusivity α_t per velocity cell, m² s⁻¹ (`turbulence`).
     eddy: Vec<f32>,
+    /// Largest value of `eddy`.
+    eddy_max: f32,
     timings: StageTimings,
     /// Clock of the stage timings (`None`: wall clock).
     stage_clock: Option<fn() -> Duration>,
@@ -128,6 +133,7 @@ impl FluidSolver {
             zero_row: vec![0.0; sd.nx.max(d.nx + 1)],
             diffuse_rows: vec![1; sd.ny * sd.nz],
             eddy: vec![0.0; d.len()],
+            eddy_max: 0.0,
             timings: StageTimings::default(),
             stage_clock: None,
         })
@@ -234,6 +240,17 @@ impl FluidSolver {
             damping: p.damping,
         };
         add_forces(&mut self.vel, &self.centred, d, dx, dt, c, &mut self.forces);
+        if p.smagorinsky > 0.0 {
+            // Sub-grid eddy viscosity ν_t = Pr_t·α_t (`turbulence`), from the
+            // advected velocity; α_t is kept for the scalar diffusion.
+            if p.vorticity <= 0.0 {
+                centre_velocity(&self.vel, d, &mut self.centred);
+            }
+            let m = EddyModel { cs: p.smagorinsky, prandtl: p.turbulent_prandtl };
+            self.eddy_max = eddy_diffusivity(&self.centred, d, dx, m, &mut self.eddy);
+            eddy_viscosity_step(&self.vel, &mut self.vel_out, &self.eddy, d, dx, dt, p.turbulent_prandtl);
+            std::mem::swap(&mut self.vel, &mut self.vel_out);
+        }
     }
 
     fn project(&mut self) {
@@ -301,16 +318,14 @@ impl FluidSolver {
         std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);
     }
 
-    /// (α + α_t)∇·∇ of T and S with the Smagorinsky α_t of the projected
-    /// velocity (in `centred` since the scalar advection), conservative,
+    /// (α + α_t)∇·∇ of T and S with the Smagorinsky α_t of this step's
+    /// advected velocity (computed in the force stage), conservative,
     /// explicit, substepped; cooling and sources on the last substep.
     fn diffuse_eddy_and_cool(&mut self, dt: f32) {
         let (sd, d) = (self.domain.scalar_dims(), self.domain.dims);
         let h = self.domain.scalar_dx();
         let p = &self.params;
-        let m = EddyModel { cs: p.smagorinsky, prandtl: p.turbulent_prandtl };
-        let top = eddy_diffusivity(&self.centred, d, self.domain.dx, m, &mut self.eddy);
-        let n = eddy_substeps(p.alpha + top, dt, h);
+        let n = eddy_substeps(p.alpha + self.eddy_max, dt, h);
         let sub = dt / n as f32;
         let rows_on = match self.scalar_scratch.activity() {
             Some(act) => {

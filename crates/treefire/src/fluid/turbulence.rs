@@ -23,10 +23,11 @@ use rayon::prelude::*;
 use super::grid::Dims;
 use super::simd::with_avx2;
 use super::temperature::{radiative_cooling, FLUSH_KELVIN, FLUSH_SMOKE, MAX_DIFFUSION_NUMBER};
+use super::velocity::MacVelocity;
 
 /// Most explicit substeps of the eddy diffusion per step; beyond, α_t is
 /// capped so that each substep stays stable (r ≤ 1/6).
-pub const MAX_EDDY_SUBSTEPS: u32 = 4;
+pub const MAX_EDDY_SUBSTEPS: u32 = 2;
 
 /// Longest scalar row the pass supports (2 × the largest velocity resolution).
 pub const MAX_ROW: usize = 512;
@@ -64,9 +65,9 @@ pub fn ideal_gas_excess(excess: f32, inv_t_amb_k: f32) -> f32 {
 /// Replaces each coarse ΔT by its [`ideal_gas_excess`] (the buoyancy input).
 pub fn ideal_gas_buoyancy(coarse_t: &mut [f32], d: Dims, ambient_celsius: f32) {
     let inv = 1.0 / (ambient_celsius + KELVIN).max(1.0);
-    coarse_t[..d.len()].par_chunks_mut(d.slab()).for_each(|s| {
-        with_avx2(|| s.iter_mut().for_each(|t| *t = ideal_gas_excess(*t, inv)))
-    });
+    coarse_t[..d.len()]
+        .par_chunks_mut(d.slab())
+        .for_each(|s| with_avx2(|| s.iter_mut().for_each(|t| *t = ideal_gas_excess(*t, inv))));
 }
 
 /// Coefficients of the sub-grid model.
@@ -134,7 +135,7 @@ pub fn eddy_substeps(alpha_max: f32, dt: f32, h: f32) -> u32 {
 pub struct EddyPass {
     /// dt_sub / h², s m⁻² (r = α·k per cell, capped at 1/6).
     pub k: f32,
-    /// Molecular diffusivity α, m² s⁻¹ (T only).
+    /// Molecular diffusivity α, m² s⁻¹.
     pub alpha: f32,
     /// γ·dt on the last substep, else 0.
     pub gamma_dt: f32,
@@ -162,20 +163,26 @@ pub struct EddyFields<'a> {
 }
 
 /// Fills `r[..n]` with the per-cell diffusion numbers of fine row (j, k),
-/// `fine_alpha + α_t` of the coarse cell times `k`, capped at 1/6.
+/// `fine_alpha + α_t` of the coarse cell times `kk`, capped at 1/6.
 #[inline(always)]
 fn expand(r: &mut [f32], alpha_t: &[f32], cd: Dims, up: usize, j: usize, k: usize, fine_alpha: f32, kk: f32) {
     let row = &alpha_t[cd.idx(0, j / up, k / up)..][..cd.nx];
-    for (ci, &a) in row.iter().enumerate() {
-        let v = ((fine_alpha + a) * kk).min(MAX_DIFFUSION_NUMBER);
-        for q in 0..up {
-            r[ci * up + q] = v;
+    let v = |a: f32| ((fine_alpha + a) * kk).min(MAX_DIFFUSION_NUMBER);
+    if up == 2 {
+        for (o, &a) in r[..2 * cd.nx].chunks_exact_mut(2).zip(row) {
+            let x = v(a);
+            o[0] = x;
+            o[1] = x;
+        }
+    } else {
+        for (ci, &a) in row.iter().enumerate() {
+            r[ci * up..(ci + 1) * up].fill(v(a));
         }
     }
 }
 
-/// One explicit substep of ∂φ/∂t = ∇·((α + α_t)∇φ) for φ = ΔT (with the
-/// molecular α) and φ = S (α_t only), in flux form: the flux between
+/// One explicit substep of ∂φ/∂t = ∇·((α + α_t)∇φ) for φ = ΔT and φ = S
+/// (the same diffusivity: Schmidt = Prandtl), in flux form: the flux between
 /// neighbours p, q is ½(r_p + r_q)(φ_q − φ_p), so Σφ is conserved up to the
 /// zero-ghost outer boundary. On the last substep ΔT is also cooled
 /// (`temperature::radiative_cooling`) and both get their sources, exactly as
@@ -211,7 +218,6 @@ pub fn eddy_scalar_pass(
                 // Per-cell r (molecular + eddy for T, eddy for S) of the row
                 // and its four neighbour rows; faces average two cells.
                 let mut rt = [[0.0f32; MAX_ROW]; 5];
-                let mut rs = [[0.0f32; MAX_ROW]; 5];
                 for j in 0..d.ny {
                     let rr = j * nx..(j + 1) * nx;
                     let (to, so, hs, ss) = (&mut to[rr.clone()], &mut so[rr.clone()], &mut hs[rr.clone()], &mut ss[rr]);
@@ -237,14 +243,20 @@ pub fn eddy_scalar_pass(
                         (j, k.saturating_sub(1)),
                         (j, (k + 1).min(d.nz - 1)),
                     ];
-                    for (q, &(jj, kk)) in nb.iter().enumerate() {
-                        expand(&mut rt[q], alpha_t, cd, up, jj, kk, c.alpha, c.k);
-                        expand(&mut rs[q], alpha_t, cd, up, jj, kk, 0.0, c.k);
+                    // A neighbour row in the same coarse cell shares the
+                    // centre's r: expand only the distinct coarse rows.
+                    expand(&mut rt[0], alpha_t, cd, up, j, k, c.alpha, c.k);
+                    let mut same = [true; 5];
+                    for (q, &(jj, kk)) in nb.iter().enumerate().skip(1) {
+                        same[q] = jj / up == j / up && kk / up == k / up;
+                        if !same[q] {
+                            expand(&mut rt[q], alpha_t, cd, up, jj, kk, c.alpha, c.k);
+                        }
                     }
                     let tr = rows_zero(t_in, d, j, k, zero);
-                    diffuse_row(to, tr, &rt, nx);
+                    diffuse_row(to, tr, &rt, same, nx);
                     let sr = rows_zero(s_in, d, j, k, zero);
-                    diffuse_row(so, sr, &rs, nx);
+                    diffuse_row(so, sr, &rt, same, nx);
                     let cool = c.last && c.gamma_dt > 0.0;
                     for v in to.iter_mut() {
                         let x = if cool && *v != 0.0 { radiative_cooling(*v, c.gamma_dt, c.inv_t_ref) } else { *v };
@@ -287,9 +299,10 @@ fn rows_zero<'a>(f: &'a [f32], d: Dims, j: usize, k: usize, zero: &'a [f32]) -> 
 /// walls are the clamped rows' r, whose average with r_i is the same kind of
 /// face value).
 #[inline(always)]
-fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: &[[f32; MAX_ROW]; 5], n: usize) {
+fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: &[[f32; MAX_ROW]; 5], same: [bool; 5], n: usize) {
     let (c, ym, yp, zm, zp) = (&p[0][..n], &p[1][..n], &p[2][..n], &p[3][..n], &p[4][..n]);
-    let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], &r[1][..n], &r[2][..n], &r[3][..n], &r[4][..n]);
+    let pick = |q: usize| if same[q] { &r[0][..n] } else { &r[q][..n] };
+    let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], pick(1), pick(2), pick(3), pick(4));
     let out = &mut out[..n];
     let side = |i: usize| {
         let ci = c[i];
@@ -316,6 +329,80 @@ fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: &[[f32; MAX_ROW]; 5], n: usiz
             + (r0[i] + rzm[i]) * (zm[i] - ci)
             + (r0[i] + rzp[i]) * (zp[i] - ci);
         out[i] = ci + 0.5 * s;
+    }
+}
+
+/// One explicit step of the sub-grid eddy viscosity on the MAC velocity,
+/// u ← u + r·(Σ neighbours − 6u) per component, r = ν_t·dt/dx² capped at
+/// 1/6, with ν_t = Pr_t·α_t averaged from the two cells beside the face, and
+/// clamped (zero-gradient) neighbours at the walls so the open box gains no
+/// drag. `src` → `dst` (all three components).
+///
+/// This is the simplified ν_t∇²u form (the ∇ν_t·(∇u + ∇uᵀ) term dropped),
+/// as commonly done in graphics LES; it damps shear at the sub-grid scale,
+/// which carries momentum into the entrained air.
+pub fn eddy_viscosity_step(
+    src: &MacVelocity,
+    dst: &mut MacVelocity,
+    alpha_t: &[f32],
+    d: Dims,
+    dx: f32,
+    dt: f32,
+    prandtl: f32,
+) {
+    let k = prandtl * dt / (dx * dx);
+    let r = |a: f32, b: f32| (0.5 * (a + b) * k).min(MAX_DIFFUSION_NUMBER);
+    let cell_row = |j: usize, kk: usize| &alpha_t[d.idx(0, j, kk)..][..d.nx];
+    for axis in 0..3 {
+        let fd = match axis {
+            0 => Dims::new(d.nx + 1, d.ny, d.nz),
+            1 => Dims::new(d.nx, d.ny + 1, d.nz),
+            _ => Dims::new(d.nx, d.ny, d.nz + 1),
+        };
+        let (u, out) = (src.component(axis), dst.component_mut(axis));
+        out[..fd.len()].par_chunks_mut(fd.slab()).enumerate().for_each(|(kk, o)| {
+            with_avx2(|| {
+                let mut rf = [0.0f32; MAX_ROW + 1];
+                for j in 0..fd.ny {
+                    // r of each face of the row, from the two cells beside it along `axis`.
+                    let rf = &mut rf[..fd.nx];
+                    match axis {
+                        0 => {
+                            let a = cell_row(j, kk);
+                            rf[0] = r(a[0], a[0]);
+                            rf[d.nx] = r(a[d.nx - 1], a[d.nx - 1]);
+                            for i in 1..d.nx {
+                                rf[i] = r(a[i - 1], a[i]);
+                            }
+                        }
+                        1 => {
+                            let (a, b) = (cell_row(j.saturating_sub(1), kk), cell_row(j.min(d.ny - 1), kk));
+                            rf.iter_mut().zip(a.iter().zip(b)).for_each(|(o, (&a, &b))| *o = r(a, b));
+                        }
+                        _ => {
+                            let (a, b) = (cell_row(j, kk.saturating_sub(1)), cell_row(j, kk.min(d.nz - 1)));
+                            rf.iter_mut().zip(a.iter().zip(b)).for_each(|(o, (&a, &b))| *o = r(a, b));
+                        }
+                    }
+                    let [c, ym, yp, zm, zp] = clamped_rows(u, fd, j, kk);
+                    let o = &mut o[j * fd.nx..(j + 1) * fd.nx];
+                    let n = fd.nx;
+                    let cell = |i: usize, xm: f32, xp: f32| {
+                        let s = xm + xp + ym[i] + yp[i] + zm[i] + zp[i];
+                        c[i] + rf[i] * (s - 6.0 * c[i])
+                    };
+                    o[0] = cell(0, c[0], c[1]);
+                    o[n - 1] = cell(n - 1, c[n - 2], c[n - 1]);
+                    let m = n - 2;
+                    let (cl, cc, cr) = (&c[..m], &c[1..=m], &c[2..]);
+                    let (ym, yp, zm, zp, rr) = (&ym[1..=m], &yp[1..=m], &zm[1..=m], &zp[1..=m], &rf[1..=m]);
+                    for (i, o) in o[1..=m].iter_mut().enumerate() {
+                        let s = cl[i] + cr[i] + ym[i] + yp[i] + zm[i] + zp[i];
+                        *o = cc[i] + rr[i] * (s - 6.0 * cc[i]);
+                    }
+                }
+            })
+        });
     }
 }
 
