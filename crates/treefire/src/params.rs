@@ -328,8 +328,8 @@ impl Default for FluidParams {
             sparse: true,
             sparse_temperature: 0.01,
             sparse_smoke: 1e-4,
-            smagorinsky: 0.3,
-            turbulent_prandtl: 0.3,
+            smagorinsky: 0.2,
+            turbulent_prandtl: 0.5,
             ideal_gas_buoyancy: true,
         }
     }
