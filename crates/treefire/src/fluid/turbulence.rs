@@ -165,7 +165,7 @@ pub struct EddyFields<'a> {
 /// Fills `r[..n]` with the per-cell diffusion numbers of fine row (j, k),
 /// `fine_alpha + α_t` of the coarse cell times `kk`, capped at 1/6.
 #[inline(always)]
-fn expand(r: &mut [f32], alpha_t: &[f32], cd: Dims, up: usize, j: usize, k: usize, fine_alpha: f32, kk: f32) {
+fn expand(r: &mut [f32], alpha_t: &[f32], cd: Dims, up: usize, (j, k): (usize, usize), fine_alpha: f32, kk: f32) {
     let row = &alpha_t[cd.idx(0, j / up, k / up)..][..cd.nx];
     let v = |a: f32| ((fine_alpha + a) * kk).min(MAX_DIFFUSION_NUMBER);
     if up == 2 {
@@ -245,12 +245,12 @@ pub fn eddy_scalar_pass(
                     ];
                     // A neighbour row in the same coarse cell shares the
                     // centre's r: expand only the distinct coarse rows.
-                    expand(&mut rt[0], alpha_t, cd, up, j, k, c.alpha, c.k);
+                    expand(&mut rt[0], alpha_t, cd, up, (j, k), c.alpha, c.k);
                     let mut same = [true; 5];
                     for (q, &(jj, kk)) in nb.iter().enumerate().skip(1) {
                         same[q] = jj / up == j / up && kk / up == k / up;
                         if !same[q] {
-                            expand(&mut rt[q], alpha_t, cd, up, jj, kk, c.alpha, c.k);
+                            expand(&mut rt[q], alpha_t, cd, up, (jj, kk), c.alpha, c.k);
                         }
                     }
                     let tr = rows_zero(t_in, d, j, k, zero);
