@@ -305,6 +305,9 @@ pub struct FluidParams {
     pub smagorinsky: f32,
     /// Turbulent Prandtl (and Schmidt) number Pr_t of the eddy diffusivity. Unitless, range [0.1, 10], default 0.5.
     pub turbulent_prandtl: f32,
+    /// Most explicit substeps of the eddy diffusion per step; where α_t would need more,
+    /// it is capped at eddy_substeps·h²/(6·dt) (h the scalar cell). Range [1, 8], default 1.
+    pub eddy_substeps: u32,
     /// Ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of the Boussinesq β·ΔT of [P17]
     /// (docs/physics.md "Plume model (session 4)"). Default true.
     pub ideal_gas_buoyancy: bool,
@@ -330,6 +333,7 @@ impl Default for FluidParams {
             sparse_smoke: 1e-4,
             smagorinsky: 0.2,
             turbulent_prandtl: 0.5,
+            eddy_substeps: 1,
             ideal_gas_buoyancy: true,
         }
     }
@@ -354,6 +358,7 @@ impl FluidParams {
         c("sparse_smoke", self.sparse_smoke, 0.0, 1.0, "")?;
         c("smagorinsky", self.smagorinsky, 0.0, 1.0, "")?;
         c("turbulent_prandtl", self.turbulent_prandtl, 0.1, 10.0, "")?;
+        check_count("fire.eddy_substeps", self.eddy_substeps as u64, 1, 8)?;
         Ok(())
     }
 }

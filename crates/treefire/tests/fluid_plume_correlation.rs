@@ -201,12 +201,18 @@ fn default_plume_cools_with_height() {
     assert!(slope < -0.4, "centreline decay exponent {slope:.2} (session 3 model −0.01, Heskestad −5/3)");
 }
 
-/// With the sub-grid mixing raised to C_s = 0.3, Pr_t = 0.3 (the resolved
+/// With the sub-grid mixing raised to C_s = 0.3, Pr_t = 0.3, 2 substeps (the resolved
 /// plume stays laminar at 48 cells, so the model has to stand in for its
 /// large eddies too) the centreline follows Heskestad within a factor 1.6.
 #[test]
 fn calibrated_plume_follows_heskestad() {
-    let p = FluidParams { velocity_resolution: 48, smagorinsky: 0.3, turbulent_prandtl: 0.3, ..Default::default() };
+    let p = FluidParams {
+        velocity_resolution: 48,
+        smagorinsky: 0.3,
+        turbulent_prandtl: 0.3,
+        eddy_substeps: 2,
+        ..Default::default()
+    };
     let prof = run_plume(&p, 150, 100);
     let (heskestad, mccaffrey, slope) = report("C_s 0.3, Pr_t 0.3", &prof);
     // Measured: 1.46 / 2.11 / −0.75; session 3 model: 2.86 / 4.68 / −0.01.

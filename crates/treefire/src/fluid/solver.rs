@@ -325,7 +325,7 @@ impl FluidSolver {
         let (sd, d) = (self.domain.scalar_dims(), self.domain.dims);
         let h = self.domain.scalar_dx();
         let p = &self.params;
-        let n = eddy_substeps(p.alpha + self.eddy_max, dt, h);
+        let n = eddy_substeps(p.alpha + self.eddy_max, dt, h, p.eddy_substeps);
         let sub = dt / n as f32;
         let rows_on = match self.scalar_scratch.activity() {
             Some(act) => {

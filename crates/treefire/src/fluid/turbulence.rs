@@ -14,8 +14,9 @@
 //! 2001, because [P17] runs at 64³ over a single tree; at that resolution the
 //! plume's entrainment of cold air is sub-grid, and without a model of it
 //! the plume stays at the flame temperature to the top of the domain
-//! (measured: 650–830 K excess at 3–7 m for a 6 MW source, Heskestad
-//! predicts 250–1400 K less; tests/fluid_plume_correlation.rs).
+//! (measured for the default scene's ground fire: 1070 K excess at 4.7 m,
+//! where Heskestad gives 520 K for the run's own Q_c = 2.3 MW;
+//! tests/fluid_plume_correlation.rs).
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -25,9 +26,8 @@ use super::simd::with_avx2;
 use super::temperature::{radiative_cooling, FLUSH_KELVIN, FLUSH_SMOKE, MAX_DIFFUSION_NUMBER};
 use super::velocity::MacVelocity;
 
-/// Most explicit substeps of the eddy diffusion per step; beyond, α_t is
-/// capped so that each substep stays stable (r ≤ 1/6).
-pub const MAX_EDDY_SUBSTEPS: u32 = 2;
+/// Upper limit of `fire.eddy_substeps`.
+pub const MAX_EDDY_SUBSTEPS: u32 = 8;
 
 /// Longest scalar row the pass supports (2 × the largest velocity resolution).
 pub const MAX_ROW: usize = 512;
@@ -98,22 +98,35 @@ fn clamped_rows<T>(f: &[T], d: Dims, j: usize, k: usize) -> [&[T]; 5] {
 /// the largest value, m² s⁻¹.
 pub fn eddy_diffusivity(centred: &[Vec3A], d: Dims, dx: f32, m: EddyModel, out: &mut [f32]) -> f32 {
     let inv2h = 0.5 / dx;
+    let cell = |xm: Vec3A, xp: Vec3A, ym: Vec3A, yp: Vec3A, zm: Vec3A, zp: Vec3A| {
+        let (gx, gy, gz) = ((xp - xm) * inv2h, (yp - ym) * inv2h, (zp - zm) * inv2h);
+        let g = [[gx.x, gy.x, gz.x], [gx.y, gy.y, gz.y], [gx.z, gy.z, gz.z]];
+        smagorinsky_diffusivity(m.cs, dx, strain_rate(g), m.prandtl)
+    };
     out[..d.len()]
         .par_chunks_mut(d.slab())
         .enumerate()
         .map(|(k, o)| {
             with_avx2(|| {
                 let mut top = 0.0f32;
+                let nx = d.nx;
                 for j in 0..d.ny {
                     let [c, ym, yp, zm, zp] = clamped_rows(centred, d, j, k);
-                    let o = &mut o[j * d.nx..(j + 1) * d.nx];
-                    for i in 0..d.nx {
-                        let (xm, xp) = (c[i.saturating_sub(1)], c[(i + 1).min(d.nx - 1)]);
-                        let (gx, gy, gz) = ((xp - xm) * inv2h, (yp[i] - ym[i]) * inv2h, (zp[i] - zm[i]) * inv2h);
-                        let g = [[gx.x, gy.x, gz.x], [gx.y, gy.y, gz.y], [gx.z, gy.z, gz.z]];
-                        let a = smagorinsky_diffusivity(m.cs, dx, strain_rate(g), m.prandtl);
-                        o[i] = a;
-                        top = top.max(a);
+                    let o = &mut o[j * nx..(j + 1) * nx];
+                    let edge = |i: usize| {
+                        let (xm, xp) = (c[i.saturating_sub(1)], c[(i + 1).min(nx - 1)]);
+                        cell(xm, xp, ym[i], yp[i], zm[i], zp[i])
+                    };
+                    o[0] = edge(0);
+                    o[nx - 1] = edge(nx - 1);
+                    top = top.max(o[0]).max(o[nx - 1]);
+                    // Interior on shifted slices (no clamping).
+                    let mm = nx.saturating_sub(2);
+                    let (xl, xr) = (&c[..mm], &c[2..]);
+                    let (ym, yp, zm, zp) = (&ym[1..=mm], &yp[1..=mm], &zm[1..=mm], &zp[1..=mm]);
+                    for (i, o) in o[1..=mm].iter_mut().enumerate() {
+                        *o = cell(xl[i], xr[i], ym[i], yp[i], zm[i], zp[i]);
+                        top = top.max(*o);
                     }
                 }
                 top
@@ -124,10 +137,11 @@ pub fn eddy_diffusivity(centred: &[Vec3A], d: Dims, dx: f32, m: EddyModel, out: 
 
 /// Explicit substeps of the eddy diffusion for the largest total diffusivity
 /// `alpha_max` (m² s⁻¹) over `dt` on cells of size `h`: r ≤ 1/6 per
-/// substep, at most [`MAX_EDDY_SUBSTEPS`].
-pub fn eddy_substeps(alpha_max: f32, dt: f32, h: f32) -> u32 {
+/// substep, at most `max` (`fire.eddy_substeps`; beyond, α_t is capped per
+/// cell so each substep stays stable).
+pub fn eddy_substeps(alpha_max: f32, dt: f32, h: f32, max: u32) -> u32 {
     let r = alpha_max * dt / (h * h);
-    ((r / MAX_DIFFUSION_NUMBER).ceil() as u32).clamp(1, MAX_EDDY_SUBSTEPS)
+    ((r / MAX_DIFFUSION_NUMBER).ceil() as u32).clamp(1, max.max(1))
 }
 
 /// Coefficients of one [`eddy_scalar_pass`].
@@ -465,9 +479,9 @@ mod tests {
 
     #[test]
     fn substeps_are_capped() {
-        assert_eq!(eddy_substeps(0.0, 0.03, 0.07), 1);
-        assert_eq!(eddy_substeps(1.0, 0.03, 0.07), MAX_EDDY_SUBSTEPS);
-        let n = eddy_substeps(0.05, 0.03, 0.073);
+        assert_eq!(eddy_substeps(0.0, 0.03, 0.07, 2), 1);
+        assert_eq!(eddy_substeps(1.0, 0.03, 0.07, 2), 2);
+        let n = eddy_substeps(0.05, 0.03, 0.073, 4);
         assert!(0.05 * 0.03 / n as f32 / (0.073 * 0.073) <= MAX_DIFFUSION_NUMBER + 1e-6);
     }
 }
