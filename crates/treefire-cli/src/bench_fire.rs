@@ -15,7 +15,8 @@
 //! "jacobi_iterations", "stage_clock" ("thread_cpu" or "wall"), "stages_ms":
 //! {emitters, advect_velocity, advect_scalars, forces, project, diffuse_cool},
 //! "step_ms" (median), "step_best_ms", "step_cpu_ms" (median, one thread only,
-//! else null), "active_tile_fraction" (mean)}`.
+//! else null), "active_tile_fraction" (mean), "active_velocity_tile_fraction" (mean;
+//! 1 for the dense solver)}`.
 
 use std::time::{Duration, Instant};
 
@@ -59,6 +60,9 @@ pub struct BenchFireArgs {
     /// on stderr, to see how the cost changes as the fire grows.
     #[arg(long)]
     pub per_step: bool,
+    /// Quiet speed of the velocity tiles in sparse mode, m/s (`fire.sparse_velocity`; 0: off)
+    #[arg(long, default_value_t = 0.0)]
+    pub sparse_velocity: f32,
 }
 
 /// The Fig. 1 row of [P17] Table 1: 8.7k particles, 11k leaves, 64³ velocity, lit at its base.
@@ -146,6 +150,7 @@ struct Report {
     median_step: Duration,
     median_cpu: Option<Duration>,
     active: f64,
+    active_velocity: f64,
 }
 
 fn subject(args: &BenchFireArgs, sparse: bool) -> anyhow::Result<Subject> {
@@ -161,6 +166,7 @@ fn subject(args: &BenchFireArgs, sparse: bool) -> anyhow::Result<Subject> {
             sc.fire.velocity_resolution = args.resolution;
             sc.fire.jacobi_iterations = args.jacobi_iterations;
             sc.fire.sparse = sparse;
+            sc.fire.sparse_velocity = args.sparse_velocity;
             sc.fire.solver = solver_of(args)?;
             let built = treefire::world::World::from_scene(&sc).context("building the tree scene")?;
             Ok(Subject::World(Box::new(built.world)))
@@ -180,6 +186,7 @@ fn scene(args: &BenchFireArgs) -> anyhow::Result<FluidSolver> {
         velocity_resolution: args.resolution,
         jacobi_iterations: args.jacobi_iterations,
         solver,
+        sparse_velocity: args.sparse_velocity,
         ..Default::default()
     };
     let domain = FluidDomain::explicit(Vec3::new(-1.6, 0.0, -1.6), Vec3::new(3.2, 3.2, 3.2), &p)?;
@@ -212,17 +219,21 @@ fn time_with(threads: usize, sparse: bool, args: &BenchFireArgs) -> anyhow::Resu
         let mut steps = Vec::with_capacity(args.steps);
         let mut cpu = Vec::with_capacity(args.steps);
         let mut active = 0.0;
+        let mut active_v = 0.0;
         for step in 0..args.steps.max(1) {
             steps.push(s.step(dt));
             let st = s.fluid().timings();
             cpu.push(st.total());
             let (a, n) = s.fluid().active_tiles();
             active += a as f64 / n.max(1) as f64;
+            let (va, vn) = s.fluid().active_velocity_tiles();
+            active_v += va as f64 / vn.max(1) as f64;
             if args.per_step {
                 let (w, c) = (ms(steps[steps.len() - 1]), ms(st.total()));
                 let f = a as f64 / n.max(1) as f64;
+                let fv = va as f64 / vn.max(1) as f64;
                 eprintln!(
-                    "threads {threads} sparse {sparse} step {} wall {w:.2} ms stages {c:.2} ms active {f:.3}",
+                    "threads {threads} sparse {sparse} step {} wall {w:.2} ms stages {c:.2} ms active {f:.3} velocity {fv:.3}",
                     warmup + step
                 );
             }
@@ -252,6 +263,7 @@ fn time_with(threads: usize, sparse: bool, args: &BenchFireArgs) -> anyhow::Resu
             median_step: steps[steps.len() / 2],
             median_cpu: (threads == 1).then(|| cpu[cpu.len() / 2]),
             active: active / n as f64,
+            active_velocity: active_v / n as f64,
         })
     })
 }
@@ -321,11 +333,17 @@ pub fn run(args: &BenchFireArgs) -> anyhow::Result<()> {
                 "step_cpu_ms": r.median_cpu.map(ms),
                 "stage_clock": if r.threads == 1 { "thread_cpu" } else { "wall" },
                 "active_tile_fraction": r.active,
+                "active_velocity_tile_fraction": r.active_velocity,
             });
             println!("{obj}");
         } else {
             let mode = if r.sparse { "sparse (active tiles)" } else { "dense" };
-            println!("threads = {}, {mode}, active tiles {:.1} %", r.threads, 100.0 * r.active);
+            println!(
+                "threads = {}, {mode}, active tiles {:.1} %, velocity tiles {:.1} %",
+                r.threads,
+                100.0 * r.active,
+                100.0 * r.active_velocity
+            );
             for (name, d) in stage_list(&r.stages) {
                 println!("  {name:<16} {:8.2} ms", ms(d));
             }

@@ -299,6 +299,10 @@ pub struct FluidParams {
     pub sparse_temperature: f32,
     /// Quiet threshold of the smoke density for active tiles. Range [0, 1], default 1e-4.
     pub sparse_smoke: f32,
+    /// Velocity tiles (with `sparse`): quiet threshold of the face speed |u|;
+    /// 0 turns them off (docs/physics.md "Active tiles": they change the flow
+    /// slightly and did not pay in the measured scenes). m s⁻¹, range [0, 1], default 0.
+    pub sparse_velocity: f32,
 }
 
 impl Default for FluidParams {
@@ -319,6 +323,7 @@ impl Default for FluidParams {
             sparse: true,
             sparse_temperature: 0.01,
             sparse_smoke: 1e-4,
+            sparse_velocity: 0.0,
         }
     }
 }
@@ -340,6 +345,7 @@ impl FluidParams {
         check_count("fire.multigrid_cycles", self.multigrid_cycles as u64, 1, 100)?;
         c("sparse_temperature", self.sparse_temperature, 0.0, 10.0, "K")?;
         c("sparse_smoke", self.sparse_smoke, 0.0, 1.0, "")?;
+        c("sparse_velocity", self.sparse_velocity, 0.0, 1.0, "m s^-1")?;
         Ok(())
     }
 }

@@ -1,7 +1,8 @@
 //! Active tiles (docs/physics.md "Active tiles"): the per-tile trace reach is
 //! exact (bit-identical to computing every sample) in a flow that is fast in
-//! one place and slow elsewhere, and the sparse fire solver agrees with the
-//! dense one on a plume.
+//! one place and slow elsewhere, the sparse fire solver agrees with the
+//! dense one on a plume, and so does it with velocity tiles, within a
+//! stated tolerance.
 
 use treefire::fluid::advect::{advect_pair, AdvectScratch, Layout, TraceVelocity};
 use treefire::fluid::{Dims, Emitter, FireEmitter, FluidDomain, FluidSolver};
@@ -56,6 +57,10 @@ fn local_reach_is_exact_in_a_fast_jet() {
 
 fn plume(sparse: bool, steps: usize) -> (FluidSolver, f64) {
     let p = FluidParams { velocity_resolution: 32, sparse, ..Default::default() };
+    plume_with(p, steps)
+}
+
+fn plume_with(p: FluidParams, steps: usize) -> (FluidSolver, f64) {
     let domain = FluidDomain::explicit(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(2.0, 2.0, 2.0), &p).unwrap();
     let fire = Emitter::Fire(FireEmitter {
         position: Vec3::new(0.1, 0.25, -0.05),
@@ -70,7 +75,7 @@ fn plume(sparse: bool, steps: usize) -> (FluidSolver, f64) {
     let mut active = 0.0;
     for _ in 0..steps {
         s.step(0.03);
-        let (a, n) = s.active_tiles();
+        let (a, n) = if p.sparse_velocity > 0.0 { s.active_velocity_tiles() } else { s.active_tiles() };
         active += a as f64 / n as f64;
     }
     (s, active / steps as f64)
@@ -103,4 +108,43 @@ fn sparse_and_dense_solvers_agree_on_a_plume() {
     assert!(dt_max / t_max < 0.01, "temperature differs by {} of its peak", dt_max / t_max);
     assert!(ds_max / s_max < 0.01, "smoke differs by {} of its peak", ds_max / s_max);
     assert!(act_s <= act_d, "sparse stepped more tiles ({act_s}) than dense ({act_d})");
+}
+
+/// Relative L2 difference ‖a − b‖ / ‖a‖ and relative difference of the sums.
+fn rel_l2_and_sum(a: &[f32], b: &[f32]) -> (f64, f64) {
+    let n = a.iter().map(|&v| (v as f64).powi(2)).sum::<f64>().sqrt();
+    let d = a.iter().zip(b).map(|(&x, &y)| ((x - y) as f64).powi(2)).sum::<f64>().sqrt();
+    let (sa, sb) = (a.iter().map(|&v| v as f64).sum::<f64>(), b.iter().map(|&v| v as f64).sum::<f64>());
+    (d / n, (sa - sb).abs() / sa.abs())
+}
+
+#[test]
+fn velocity_tiles_agree_with_dense_within_tolerance() {
+    // The plume is chaotic: a 1 mm/s kick on one face of the dense solver
+    // after step 1 already changes T by 0.7 % (relative L2) at step 80
+    // (docs/physics.md "Active tiles"), so the comparison is in L2 and in the
+    // totals, not pointwise.
+    let dense = |steps| plume_with(FluidParams { velocity_resolution: 32, sparse: false, ..Default::default() }, steps);
+    let tiled =
+        |steps| plume_with(FluidParams { velocity_resolution: 32, sparse_velocity: 0.01, ..Default::default() }, steps);
+    for (steps, tol_l2) in [(20usize, 1e-3), (80, 0.05)] {
+        let ((d, _), (s, act)) = (dense(steps), tiled(steps));
+        let (t, sm) =
+            (rel_l2_and_sum(d.temperature_excess(), s.temperature_excess()), rel_l2_and_sum(d.smoke(), s.smoke()));
+        let u = rel_l2_and_sum(&d.speed(), &s.speed());
+        println!(
+            "after {steps} steps: relative L2 dT {:.2e}, dS {:.2e}, d|u| {:.2e}; totals dT {:.2e}, dS {:.2e}; \
+             active velocity tiles {:.1} %",
+            t.0,
+            sm.0,
+            u.0,
+            t.1,
+            sm.1,
+            100.0 * act
+        );
+        assert!(d.temperature_excess().iter().any(|&v| v > 100.0), "no plume");
+        assert!(t.0 < tol_l2 && sm.0 < tol_l2 && u.0 < tol_l2, "L2 differences {t:?} {sm:?} {u:?} over {tol_l2}");
+        assert!(t.1 < 5e-3 && sm.1 < 5e-3, "heat or smoke totals differ: {t:?} {sm:?}");
+        assert!(act < 1.0, "no velocity tile was ever inactive");
+    }
 }

@@ -60,7 +60,7 @@ pub fn selle_limit(phi_n: f32, phi_hat: f32, phi_tilde: f32, lo: f32, hi: f32) -
 }
 
 pub use super::tiles::TILE;
-use super::tiles::{tile_dims, TileActivity};
+use super::tiles::{tile_dims, TileActivity, VelocityTiles};
 
 /// Scratch of the advection passes, sized once for a grid (the buffers grow
 /// on first use if a caller passes larger grids; the solver never does).
@@ -430,7 +430,19 @@ fn advect_pair_impl<const Z: bool>(
 /// each component, clamped boundary), traced with the centred velocity `tv`
 /// on the velocity grid. The RK2 displacements are computed once for the
 /// three components; a face takes the mean of the two cells beside it.
-pub fn advect_velocity(tv: TraceVelocity, dt: f32, src: &MacVelocity, dst: &mut MacVelocity, s: &mut AdvectScratch) {
+///
+/// With velocity tiles (`vt`, see `tiles::VelocityTiles`) only the faces in
+/// the spans of active tiles are traced; the others are written as exactly 0
+/// (their φ̂ too, which the corrector may sample), and the RK2 displacements
+/// are only evaluated on the rows those faces read.
+pub fn advect_velocity(
+    tv: TraceVelocity,
+    dt: f32,
+    src: &MacVelocity,
+    dst: &mut MacVelocity,
+    s: &mut AdvectScratch,
+    vt: Option<&VelocityTiles>,
+) {
     let td = tv.dims;
     let faces = (td.nx + 1) * (td.ny + 1) * (td.nz + 1);
     s.reserve(td.len(), 0, 0);
@@ -440,7 +452,7 @@ pub fn advect_velocity(tv: TraceVelocity, dt: f32, src: &MacVelocity, dst: &mut 
     if s.hat[0].len() < faces {
         s.hat[0].resize(faces, 0.0);
     }
-    rk2_displacements(tv, dt, &mut s.back, &mut s.fwd);
+    rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, vt.map(|v| v.trace_rows()));
     // φ̂ of field a is overwritten here: a later tiled pass must refill it.
     if let Some(t) = &mut s.tiles {
         t.hat_dirty.fill(1);
@@ -448,11 +460,25 @@ pub fn advect_velocity(tv: TraceVelocity, dt: f32, src: &MacVelocity, dst: &mut 
     for axis in 0..3 {
         let (a, out) = (src.component(axis), dst.component_mut(axis));
         match axis {
-            0 => advect_faces::<0>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0]),
-            1 => advect_faces::<1>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0]),
-            _ => advect_faces::<2>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0]),
+            0 => advect_faces::<0>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0], vt),
+            1 => advect_faces::<1>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0], vt),
+            _ => advect_faces::<2>(td, a, out, &s.back, &s.fwd, &mut s.bounds_a, &mut s.hat[0], vt),
         }
     }
+}
+
+/// Faces `lo..hi` of face row (j, k) of axis `A` that are stepped: the span
+/// of the cell row the faces belong to (a face belongs to the cell on its
+/// high side, the last face to the last cell); all faces without tiles.
+#[inline(always)]
+fn face_span<const A: usize>(td: Dims, vt: Option<&VelocityTiles>, j: usize, k: usize, n: usize) -> (usize, usize) {
+    let Some(vt) = vt else { return (0, n) };
+    let (lo, hi) = match A {
+        0 => vt.span(td, j, k),
+        1 => vt.span(td, j.min(td.ny - 1), k),
+        _ => vt.span(td, j, k.min(td.nz - 1)),
+    };
+    (lo, if A == 0 && hi == td.nx { n } else { hi })
 }
 
 /// Displacement (trace cells) at face (i, ·, ·) of axis `A` whose two
@@ -525,6 +551,7 @@ fn advect_faces<const A: usize>(
     fwd: &[Vec3A],
     bounds: &mut [[f32; 2]],
     hat: &mut [f32],
+    vt: Option<&VelocityTiles>,
 ) {
     let mut e = td.as_array();
     e[A] += 1;
@@ -535,11 +562,17 @@ fn advect_faces<const A: usize>(
     bounds.par_chunks_mut(sl).zip(hat.par_chunks_mut(sl)).enumerate().for_each(|(k, (bs, hs))| {
         let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
+            let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
+            let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
+            hs[..s0].fill(0.0);
+            hs[s1..].fill(0.0);
+            if s0 == s1 {
+                continue;
+            }
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&back[lo..lo + td.nx], &back[hi..hi + td.nx]);
-            let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
-            for i0 in (0..d.nx).step_by(CHUNK) {
-                let m = CHUNK.min(d.nx - i0);
+            for i0 in (s0..s1).step_by(CHUNK) {
+                let m = CHUNK.min(s1 - i0);
                 face_points::<A>(lo, hi, i0, j, k, -1.0, &mut g, m);
                 let r = i0..i0 + m;
                 hat_row(&st, a, &g[0][..m], &g[1][..m], &g[2][..m], &mut hs[r.clone()], &mut bs[r]);
@@ -550,13 +583,19 @@ fn advect_faces<const A: usize>(
     a_out[..n].par_chunks_mut(sl).enumerate().for_each(|(k, out)| {
         let mut g = [[0.0f32; CHUNK]; 3];
         for j in 0..d.ny {
+            let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
+            let out = &mut out[j * d.nx..(j + 1) * d.nx];
+            out[..s0].fill(0.0);
+            out[s1..].fill(0.0);
+            if s0 == s1 {
+                continue;
+            }
             let (lo, hi) = face_rows::<A>(td, j, k);
             let (lo, hi) = (&fwd[lo..lo + td.nx], &fwd[hi..hi + td.nx]);
             let r0 = k * sl + j * d.nx;
-            let (out, a, hr, br) =
-                (&mut out[j * d.nx..(j + 1) * d.nx], &a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
-            for i0 in (0..d.nx).step_by(CHUNK) {
-                let m = CHUNK.min(d.nx - i0);
+            let (a, hr, br) = (&a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
+            for i0 in (s0..s1).step_by(CHUNK) {
+                let m = CHUNK.min(s1 - i0);
                 face_points::<A>(lo, hi, i0, j, k, 1.0, &mut g, m);
                 let r = i0..i0 + m;
                 let (gx, gy, gz) = (&g[0][..m], &g[1][..m], &g[2][..m]);

@@ -151,6 +151,14 @@ fn nb_rows<T>(f: &[T], d: Dims, j: usize, k: usize) -> [&[T]; 5] {
 
 /// Computes vorticity, confinement and buoyancy per cell from the centred
 /// velocity and the coarse T/S in `s`, then adds dt·f to the faces and damps.
+///
+/// With `near` (one flag per velocity row (j, k), from the velocity tiles)
+/// rows flagged 0 are not computed: their faces are 0 and so is their
+/// centred velocity and that of their four neighbour rows, so ω = 0 and the
+/// force is buoyancy alone, which is dropped there (their coarse T and S are
+/// quiet: docs/physics.md "Active tiles"); their ω, |ω| and force are
+/// written as 0 and their faces left at 0.
+#[allow(clippy::too_many_arguments)]
 pub fn add_forces(
     vel: &mut MacVelocity,
     centred: &[Vec3A],
@@ -159,22 +167,24 @@ pub fn add_forces(
     dt: f32,
     c: ForceCoefficients,
     s: &mut ForceScratch,
+    near: Option<&[u8]>,
 ) {
     let inv2h = 0.5 / dx;
+    let on = |j: usize, k: usize| near.is_none_or(|m| m[j + d.ny * k] != 0);
     if c.epsilon > 0.0 {
         // ω = ∇ × u by central differences (one-sided via clamping at the walls).
         s.omega
             .par_chunks_mut(d.slab())
             .zip(s.omega_mag.par_chunks_mut(d.slab()))
             .enumerate()
-            .for_each(|(k, (om, mag))| with_avx2(|| vorticity_slab(centred, d, k, inv2h, om, mag)));
+            .for_each(|(k, (om, mag))| with_avx2(|| vorticity_slab(centred, d, k, inv2h, om, mag, &|j| on(j, k))));
     }
     let (omega, mag, ct, cs) = (&s.omega, &s.omega_mag, &s.coarse_t, &s.coarse_s);
     s.force
         .par_chunks_mut(d.slab())
         .enumerate()
-        .for_each(|(k, fs)| with_avx2(|| force_slab(omega, mag, ct, cs, d, k, dx, inv2h, c, fs)));
-    face_update(vel, &s.force, d, dt, damping_factor(c.damping, dt));
+        .for_each(|(k, fs)| with_avx2(|| force_slab(omega, mag, ct, cs, d, k, dx, inv2h, c, fs, &|j| on(j, k))));
+    face_update(vel, &s.force, d, dt, damping_factor(c.damping, dt), &on);
 }
 
 /// ω = ∇ × u (times 1/(2h) = `inv2h`) from the six neighbours of a cell, and |ω|.
@@ -189,11 +199,24 @@ fn vorticity_cell(xm: Vec3A, xp: Vec3A, ym: Vec3A, yp: Vec3A, zm: Vec3A, zp: Vec
 /// The interior of each row runs on shifted slices (no clamping, so it
 /// vectorises); the same cell function everywhere.
 #[inline(always)]
-fn vorticity_slab(centred: &[Vec3A], d: Dims, k: usize, inv2h: f32, om: &mut [[f32; 3]], mag: &mut [f32]) {
+fn vorticity_slab(
+    centred: &[Vec3A],
+    d: Dims,
+    k: usize,
+    inv2h: f32,
+    om: &mut [[f32; 3]],
+    mag: &mut [f32],
+    on: &dyn Fn(usize) -> bool,
+) {
     let nx = d.nx;
     for j in 0..d.ny {
-        let [row, ym, yp, zm, zp] = nb_rows(centred, d, j, k);
         let (om, mag) = (&mut om[nx * j..nx * (j + 1)], &mut mag[nx * j..nx * (j + 1)]);
+        if !on(j) {
+            om.fill([0.0; 3]);
+            mag.fill(0.0);
+            continue;
+        }
+        let [row, ym, yp, zm, zp] = nb_rows(centred, d, j, k);
         let edge = |i: usize| {
             let (xm, xp) = (row[i.saturating_sub(1)], row[(i + 1).min(nx - 1)]);
             vorticity_cell(xm, xp, ym[i], yp[i], zm[i], zp[i], inv2h)
@@ -248,12 +271,17 @@ fn force_slab(
     inv2h: f32,
     c: ForceCoefficients,
     fs: &mut [[f32; 3]],
+    on: &dyn Fn(usize) -> bool,
 ) {
     let nx = d.nx;
     for j in 0..d.ny {
         let g0 = d.idx(0, j, k);
         let (ctr, csr) = (&ct[g0..g0 + nx], &cs[g0..g0 + nx]);
         let out = &mut fs[nx * j..nx * (j + 1)];
+        if !on(j) {
+            out.fill([0.0; 3]);
+            continue;
+        }
         if c.epsilon > 0.0 {
             let [row, ym, yp, zm, zp] = nb_rows(mag, d, j, k);
             let om = &omega[g0..g0 + nx];
@@ -283,14 +311,26 @@ fn force_slab(
 
 /// Adds dt·f averaged onto the faces and damps (e^(−k·dt), `damp`): u-faces
 /// from the cells left and right, v below and above, w behind and in front
-/// (one cell at the walls). v and w run in one pass over the z-slabs.
-fn face_update(vel: &mut MacVelocity, force: &[[f32; 3]], d: Dims, dt: f32, damp: f32) {
+/// (one cell at the walls). v and w run in one pass over the z-slabs. Face
+/// rows whose cells beside them are all off (`on`) hold 0 and get no force:
+/// they are skipped.
+fn face_update(
+    vel: &mut MacVelocity,
+    force: &[[f32; 3]],
+    d: Dims,
+    dt: f32,
+    damp: f32,
+    on: &(dyn Fn(usize, usize) -> bool + Sync),
+) {
     let nx = d.nx;
     let hdt = 0.5 * dt;
     let ud = Dims::new(nx + 1, d.ny, d.nz);
     vel.u.par_chunks_mut(ud.slab()).enumerate().for_each(|(k, slab)| {
         with_avx2(|| {
             for j in 0..d.ny {
+                if !on(j, k) {
+                    continue;
+                }
                 let f = &force[d.idx(0, j, k)..d.idx(0, j, k) + nx];
                 let u = &mut slab[ud.nx * j..ud.nx * (j + 1)];
                 u[0] = (u[0] + dt * f[0][0]) * damp;
@@ -306,6 +346,9 @@ fn face_update(vel: &mut MacVelocity, force: &[[f32; 3]], d: Dims, dt: f32, damp
     let w_slab = |k: usize, slab: &mut [f32]| {
         let (kl, kh) = (k.saturating_sub(1).min(klo_max), k.min(klo_max));
         for j in 0..d.ny {
+            if !on(j, kl) && !on(j, kh) {
+                continue;
+            }
             let lo = &force[d.idx(0, j, kl)..][..nx];
             let hi = &force[d.idx(0, j, kh)..][..nx];
             let w = &mut slab[nx * j..nx * (j + 1)];
@@ -318,8 +361,12 @@ fn face_update(vel: &mut MacVelocity, force: &[[f32; 3]], d: Dims, dt: f32, damp
     vel.v.par_chunks_mut(vd.slab()).zip(w_main.par_chunks_mut(wd.slab())).enumerate().for_each(|(k, (vs, ws))| {
         with_avx2(|| {
             for j in 0..=d.ny {
-                let lo = &force[d.idx(0, j.saturating_sub(1).min(d.ny - 1), k)..][..nx];
-                let hi = &force[d.idx(0, j.min(d.ny - 1), k)..][..nx];
+                let (jl, jh) = (j.saturating_sub(1).min(d.ny - 1), j.min(d.ny - 1));
+                if !on(jl, k) && !on(jh, k) {
+                    continue;
+                }
+                let lo = &force[d.idx(0, jl, k)..][..nx];
+                let hi = &force[d.idx(0, jh, k)..][..nx];
                 let v = &mut vs[nx * j..nx * (j + 1)];
                 for i in 0..nx {
                     v[i] = (v[i] + hdt * (lo[i][1] + hi[i][1])) * damp;

@@ -17,7 +17,9 @@ use rayon::prelude::*;
 
 use super::grid::Dims;
 use super::multigrid::Multigrid;
-use super::stencil::{apply_operator, dot, jacobi_sweep};
+use super::simd::with_avx2;
+use super::stencil::{apply_operator, dot, jacobi_sweep, row_apply, rows};
+use super::tiles::VelocityTiles;
 use super::velocity::{divergence, MacVelocity};
 use crate::params::ProjectionSolver;
 
@@ -66,13 +68,25 @@ impl Projection {
 
     /// Makes `vel` (approximately) divergence free.
     pub fn project(&mut self, vel: &mut MacVelocity, dx: f32, s: SolverSettings) {
+        self.project_on(vel, dx, s, None)
+    }
+
+    /// [`Self::project`]; with velocity tiles `vt` and the Jacobi solver, ψ is
+    /// solved on the cells of the active tiles only, with ψ = 0 in every
+    /// other cell (the same p = 0 ghost condition as at the box boundary, now
+    /// around the active region; docs/physics.md "Active tiles"). Multigrid
+    /// and MG-PCG always solve on the whole grid.
+    pub fn project_on(&mut self, vel: &mut MacVelocity, dx: f32, s: SolverSettings, vt: Option<&VelocityTiles>) {
         let d = self.dims;
         divergence(vel, d, dx, &mut self.div);
         let scale = -dx * dx;
         let div = &self.div;
         self.mg.levels[0].b.par_iter_mut().zip(div.par_iter()).for_each(|(b, &v)| *b = scale * v);
         let psi: &[f32] = match s.solver {
-            ProjectionSolver::Jacobi => self.solve_jacobi(s.jacobi_iterations),
+            ProjectionSolver::Jacobi => match vt {
+                Some(vt) => self.solve_jacobi_tiles(s.jacobi_iterations, vt),
+                None => self.solve_jacobi(s.jacobi_iterations),
+            },
             ProjectionSolver::Multigrid => self.solve_multigrid(s.multigrid_cycles),
             ProjectionSolver::MgPcg => self.solve_mgpcg(s.multigrid_cycles),
         };
@@ -85,6 +99,35 @@ impl Projection {
         lev.x.par_iter_mut().for_each(|v| *v = 0.0);
         for _ in 0..iterations {
             jacobi_sweep(&lev.x, &mut self.tmp, &lev.b, d, &self.zero);
+            std::mem::swap(&mut lev.x, &mut self.tmp);
+        }
+        &self.mg.levels[0].x
+    }
+
+    /// Jacobi sweeps on the spans of `vt` (ψ = 0 elsewhere): a span's row
+    /// ends read 0 in x, which is the value of ψ outside the span; rows above,
+    /// below, in front and behind are read as stored (0 outside their spans).
+    fn solve_jacobi_tiles(&mut self, iterations: u32, vt: &VelocityTiles) -> &[f32] {
+        let d = self.dims;
+        let lev = &mut self.mg.levels[0];
+        lev.x.par_iter_mut().for_each(|v| *v = 0.0);
+        self.tmp.par_iter_mut().for_each(|v| *v = 0.0);
+        let zero = &self.zero;
+        for _ in 0..iterations {
+            let (src, b) = (&lev.x, &lev.b);
+            self.tmp[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
+                with_avx2(|| {
+                    for j in 0..d.ny {
+                        let (lo, hi) = vt.span(d, j, k);
+                        if lo == hi {
+                            continue;
+                        }
+                        let r = rows(src, d, j, k, zero).map(|r| &r[lo..hi]);
+                        let rhs = &b[d.idx(lo, j, k)..d.idx(hi, j, k)];
+                        row_apply(&mut slab[j * d.nx + lo..j * d.nx + hi], r, rhs, |s, _c, b| (b + s) * (1.0 / 6.0));
+                    }
+                })
+            });
             std::mem::swap(&mut lev.x, &mut self.tmp);
         }
         &self.mg.levels[0].x

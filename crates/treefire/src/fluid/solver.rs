@@ -9,6 +9,7 @@ use super::forces::{add_forces, downsample_pair, ForceCoefficients, ForceScratch
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
+use super::tiles::VelocityTiles;
 use super::velocity::{all_finite, centre_velocity, divergence, rms, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
@@ -64,6 +65,8 @@ pub struct FluidSolver {
     scalar_scratch: AdvectScratch,
     forces: ForceScratch,
     projection: Projection,
+    /// Velocity tiles of the last step (used when `params.sparse`).
+    vel_tiles: VelocityTiles,
     zero_row: Vec<f32>,
     /// Per scalar row (j, k): 1 when the diffusion must compute it.
     diffuse_rows: Vec<u8>,
@@ -122,6 +125,7 @@ impl FluidSolver {
             scalar_scratch: AdvectScratch::for_grids(sd, d),
             forces: ForceScratch::new(d.len()),
             projection: Projection::new(d),
+            vel_tiles: VelocityTiles::for_grid(d),
             zero_row: vec![0.0; sd.nx.max(d.nx + 1)],
             diffuse_rows: vec![1; sd.ny * sd.nz],
             timings: StageTimings::default(),
@@ -202,20 +206,49 @@ impl FluidSolver {
         TraceVelocity::new(&self.centred, self.domain.dims, self.domain.dx)
     }
 
+    /// The velocity tiles of the last step (`None` without them: dense
+    /// solver, or `fire.sparse_velocity` = 0).
+    pub fn velocity_tiles(&self) -> Option<&VelocityTiles> {
+        self.velocity_tiles_on().then_some(&self.vel_tiles)
+    }
+
+    fn velocity_tiles_on(&self) -> bool {
+        self.params.sparse && self.params.sparse_velocity > 0.0
+    }
+
+    /// Active velocity tiles of the last step and the total (equal for the dense solver).
+    pub fn active_velocity_tiles(&self) -> (usize, usize) {
+        match self.velocity_tiles() {
+            Some(v) => (v.active_count(), v.active.len()),
+            None => (1, 1),
+        }
+    }
+
     /// MacCormack on each MAC component, traced with the centred velocity.
+    /// T and S are averaged to the velocity cells first (the forces use them;
+    /// they do not change before the forces), and with active tiles the
+    /// velocity tiles are marked from them and the velocity.
     fn advect_velocity(&mut self, dt: f32) {
-        centre_velocity(&self.vel, self.domain.dims, &mut self.centred);
-        let tv = TraceVelocity::new(&self.centred, self.domain.dims, self.domain.dx);
-        advect_velocity(tv, dt, &self.vel, &mut self.vel_out, &mut self.vel_scratch);
+        let (d, dx) = (self.domain.dims, self.domain.dx);
+        let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
+        downsample_pair([&self.temp, &self.smoke], self.domain.scalar_dims(), self.domain.upsample, coarse, d);
+        let on = self.velocity_tiles_on();
+        let p = &self.params;
+        if on {
+            let v = &self.vel;
+            let coarse = [&self.forces.coarse_t[..], &self.forces.coarse_s[..]];
+            let eps = [p.sparse_velocity, p.sparse_temperature, p.sparse_smoke];
+            self.vel_tiles.mark([&v.u, &v.v, &v.w], coarse, d, dx, dt, eps);
+        }
+        let vt = on.then_some(&self.vel_tiles);
+        centre_velocity(&self.vel, d, &mut self.centred);
+        let tv = TraceVelocity::new(&self.centred, d, dx);
+        advect_velocity(tv, dt, &self.vel, &mut self.vel_out, &mut self.vel_scratch, vt);
         std::mem::swap(&mut self.vel, &mut self.vel_out);
     }
 
     fn add_forces(&mut self, dt: f32) {
         let (d, dx) = (self.domain.dims, self.domain.dx);
-        let up = self.domain.upsample;
-        let sd = self.domain.scalar_dims();
-        let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
-        downsample_pair([&self.temp, &self.smoke], sd, up, coarse, d);
         if self.params.vorticity > 0.0 {
             centre_velocity(&self.vel, d, &mut self.centred);
         }
@@ -226,7 +259,8 @@ impl FluidSolver {
             epsilon: p.vorticity,
             damping: p.damping,
         };
-        add_forces(&mut self.vel, &self.centred, d, dx, dt, c, &mut self.forces);
+        let near = self.velocity_tiles_on().then(|| self.vel_tiles.near_rows());
+        add_forces(&mut self.vel, &self.centred, d, dx, dt, c, &mut self.forces, near);
     }
 
     fn project(&mut self) {
@@ -235,7 +269,8 @@ impl FluidSolver {
             jacobi_iterations: self.params.jacobi_iterations,
             multigrid_cycles: self.params.multigrid_cycles,
         };
-        self.projection.project(&mut self.vel, self.domain.dx, s);
+        let vt = self.velocity_tiles_on().then_some(&self.vel_tiles);
+        self.projection.project_on(&mut self.vel, self.domain.dx, s, vt);
     }
 
     /// T and S in one fused MacCormack pass, traced with the projected velocity.
@@ -371,9 +406,15 @@ impl FluidSolver {
     pub fn velocity_mut(&mut self) -> &mut MacVelocity {
         &mut self.vel
     }
-    /// Projects the current velocity with the configured solver (for tests and tools).
+    /// Projects the current velocity with the configured solver on the whole
+    /// grid (for tests and tools; no velocity tiles).
     pub fn project_now(&mut self) {
-        self.project();
+        let s = SolverSettings {
+            solver: self.params.solver,
+            jacobi_iterations: self.params.jacobi_iterations,
+            multigrid_cycles: self.params.multigrid_cycles,
+        };
+        self.projection.project(&mut self.vel, self.domain.dx, s);
     }
     /// RMS of the discrete divergence of the current velocity, s⁻¹.
     pub fn divergence_rms(&mut self) -> f32 {
