@@ -83,7 +83,8 @@ impl Projection {
         let div = &self.div;
         self.mg.levels[0].b.par_iter_mut().zip(div.par_iter()).for_each(|(b, &v)| *b = scale * v);
         let psi: &[f32] = match s.solver {
-            ProjectionSolver::Jacobi => match vt {
+            // Every tile active: the dense sweeps compute the same values, faster.
+            ProjectionSolver::Jacobi => match vt.filter(|v| v.active_count() < v.active.len()) {
                 Some(vt) => self.solve_jacobi_tiles(s.jacobi_iterations, vt),
                 None => self.solve_jacobi(s.jacobi_iterations),
             },
