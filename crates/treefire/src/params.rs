@@ -311,6 +311,11 @@ pub struct FluidParams {
     /// Ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of the Boussinesq β·ΔT of [P17]
     /// (docs/physics.md "Plume model (session 4)"). Default true.
     pub ideal_gas_buoyancy: bool,
+
+    /// Velocity tiles (with `sparse`): quiet threshold of the face speed |u|;
+    /// 0 turns them off (docs/physics.md "Active tiles": they change the flow
+    /// slightly and did not pay in the measured scenes). m s⁻¹, range [0, 1], default 0.
+    pub sparse_velocity: f32,
 }
 
 impl Default for FluidParams {
@@ -335,6 +340,8 @@ impl Default for FluidParams {
             turbulent_prandtl: 0.5,
             eddy_substeps: 1,
             ideal_gas_buoyancy: true,
+
+            sparse_velocity: 0.0,
         }
     }
 }
@@ -359,6 +366,8 @@ impl FluidParams {
         c("smagorinsky", self.smagorinsky, 0.0, 1.0, "")?;
         c("turbulent_prandtl", self.turbulent_prandtl, 0.1, 10.0, "")?;
         check_count("fire.eddy_substeps", self.eddy_substeps as u64, 1, 8)?;
+
+        c("sparse_velocity", self.sparse_velocity, 0.0, 1.0, "m s^-1")?;
         Ok(())
     }
 }
