@@ -21,8 +21,8 @@ seed = 3
 
 [fire]
 velocity_resolution = 32
-# As scenes/readme_frame.toml: with the default γ = 0.008 s⁻¹ the plume stays at
-# ~1100 °C to the top of the domain and draws as a uniform column.
+# As scenes/readme_frame.toml (stronger cooling on top of the session-4 plume
+# model, which still leaves the plume ~3× hotter than Heskestad's correlation).
 gamma = 3.0
 
 [domain]
