@@ -18,6 +18,7 @@ use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use treefire::glam::Vec3;
 use treefire::scene::Scene;
+use treefire::table1::{light_lower_fifth, table1_row, table1_scene, Table1Row as Row};
 use treefire::world::World;
 
 /// Options of `treefire bench` (no subcommand).
@@ -43,70 +44,6 @@ pub struct BenchTableArgs {
     /// do not compare.
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,
-}
-
-/// One row of [P17] Table 1: sizes (all trees together) and the paper's ms.
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    figure: &'static str,
-    preset: &'static str,
-    trees: usize,
-    np: usize,
-    nv: usize,
-    nl: usize,
-    paper: [f64; 3],
-}
-
-/// [P17] Table 1 rows (NP, NV, NL; TF, TT, TC in ms on a Titan X).
-const ROWS: [Row; 4] = [
-    Row { figure: "10", preset: "fir", trees: 1, np: 900, nv: 9_000, nl: 4_000, paper: [14.0, 27.0, 6.0] },
-    Row { figure: "1", preset: "deciduous", trees: 1, np: 8_700, nv: 78_000, nl: 11_000, paper: [14.0, 36.0, 14.0] },
-    Row { figure: "9", preset: "deciduous", trees: 1, np: 9_800, nv: 117_000, nl: 13_000, paper: [12.0, 32.0, 17.0] },
-    Row { figure: "14", preset: "deciduous", trees: 5, np: 22_800, nv: 191_000, nl: 43_000, paper: [14.0, 50.0, 43.0] },
-];
-
-/// The TOML scene of a row: `trees` generated trees 3 m apart, each with a share of
-/// the sizes, a ground fire at each trunk for the whole run.
-fn scene_text(row: &Row, scale: f64) -> String {
-    let share = |n: usize| ((n as f64 * scale / row.trees as f64).round() as usize).max(1);
-    let res = ((64.0 * scale.cbrt() / 4.0).round() as u32 * 4).clamp(8, 64);
-    let mut s = format!(
-        "[simulation]\ndt = 0.03\nseed = 11\n[fire]\nvelocity_resolution = {res}\n\
-         [domain]\nmargin = 0.6\nheadroom = 0.5\n[combustion]\nmoisture = 0.04\n\
-         [mesh]\ntarget_vertices = {}\n",
-        share(row.nv)
-    );
-    for t in 0..row.trees {
-        let x = 3.0 * (t as f64 - (row.trees as f64 - 1.0) / 2.0);
-        s += &format!(
-            "[[tree]]\npreset = \"{}\"\nparticles = {}\nleaves = {}\nseed = {}\nposition = [{x}, 0.0, 0.0]\n",
-            row.preset,
-            share(row.np),
-            share(row.nl),
-            11 + t
-        );
-        s += &format!(
-            "[[emitter]]\ntype = \"fire\"\nposition = [{x}, 0.3, 0.0]\nradius = 0.35\ntemperature = 1100.0\n\
-             speed = 2.0\nstart = 0.0\nend = 1000.0\n"
-        );
-    }
-    s
-}
-
-/// Lights the lower fifth of every tree: that bark dry and at 400 °C, so the fire
-/// is burning from the first timed frame on.
-fn ignite(world: &mut World) {
-    for tree in &mut world.trees {
-        let (lo, hi) = tree.model.graph.bounds_with_radius();
-        let top = lo.y + 0.2 * (hi.y - lo.y);
-        let s = &mut tree.surface;
-        for (i, c) in tree.element_centres.iter().enumerate() {
-            if c.y < top {
-                s.t_s[i] = s.t_s[i].max(400.0);
-                s.w[i] = 0.0;
-            }
-        }
-    }
 }
 
 /// A measured kernel: name, median ms, bytes per call (compulsory-traffic model).
@@ -138,13 +75,13 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// Builds, lights, warms up and times one row.
 fn measure(row: &Row, args: &BenchTableArgs) -> Result<Measured> {
-    let text = scene_text(row, args.scale);
+    let text = table1_scene(row, args.scale);
     let scene = Scene::parse(&text, std::path::Path::new("<bench>"))
         .map_err(|e| anyhow::anyhow!("Fig. {} bench scene: {e}", row.figure))?;
     let mut world =
         World::from_scene(&scene).map_err(|e| anyhow::anyhow!("Fig. {} bench scene: {e}", row.figure))?.world;
     let [np, nv, nl] = world.counts();
-    ignite(&mut world);
+    light_lower_fifth(&mut world);
     let dt = world.sim.dt;
     for _ in 0..args.warmup {
         world.step(dt);
@@ -230,10 +167,8 @@ pub fn run(args: &BenchTableArgs) -> Result<()> {
     }
     let mut rows = Vec::new();
     for f in &args.figures {
-        let row = ROWS
-            .iter()
-            .find(|r| r.figure == f.trim())
-            .with_context(|| format!("--figures: no Table 1 row for Fig. `{f}` (have 10, 1, 9, 14)"))?;
+        let row =
+            table1_row(f).with_context(|| format!("--figures: no Table 1 row for Fig. `{f}` (have 10, 1, 9, 14)"))?;
         rows.push(*row);
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
@@ -296,19 +231,4 @@ pub fn run(args: &BenchTableArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_row_scene_parses_and_splits_sizes_over_its_trees() {
-        for row in &ROWS {
-            let scene = Scene::parse(&scene_text(row, 1.0), std::path::Path::new("t")).unwrap();
-            assert_eq!(scene.trees.len(), row.trees);
-            let np: usize = scene.trees.iter().map(|t| t.particles.unwrap()).sum();
-            assert!((np as f64 / row.np as f64 - 1.0).abs() < 0.01, "Fig. {}: {np}", row.figure);
-        }
-    }
 }

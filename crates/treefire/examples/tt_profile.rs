@@ -8,52 +8,18 @@
 //! checksum of the tree state, so two builds can be compared for identical results.
 
 use treefire::scene::Scene;
+use treefire::table1::{light_lower_fifth, table1_row, table1_scene};
 use treefire::world::World;
-
-/// The Fig. 14 scene of `treefire bench` (crates/treefire-cli/src/bench_table1.rs).
-fn scene_text(scale: f64) -> String {
-    let share = |n: f64| ((n * scale / 5.0).round() as usize).max(1);
-    let res = ((64.0 * scale.cbrt() / 4.0).round() as u32 * 4).clamp(8, 64);
-    let mut s = format!(
-        "[simulation]\ndt = 0.03\nseed = 11\n[fire]\nvelocity_resolution = {res}\n\
-         [domain]\nmargin = 0.6\nheadroom = 0.5\n[combustion]\nmoisture = 0.04\n\
-         [mesh]\ntarget_vertices = {}\n",
-        share(191_000.0)
-    );
-    for t in 0..5 {
-        let x = 3.0 * (t as f64 - 2.0);
-        s += &format!(
-            "[[tree]]\npreset = \"deciduous\"\nparticles = {}\nleaves = {}\nseed = {}\nposition = [{x}, 0.0, 0.0]\n",
-            share(22_800.0),
-            share(43_000.0),
-            11 + t
-        );
-        s += &format!(
-            "[[emitter]]\ntype = \"fire\"\nposition = [{x}, 0.3, 0.0]\nradius = 0.35\ntemperature = 1100.0\n\
-             speed = 2.0\nstart = 0.0\nend = 1000.0\n"
-        );
-    }
-    s
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let frames: usize = argv.first().map(|a| a.parse()).transpose()?.unwrap_or(3);
     let threads: usize = argv.get(1).map(|a| a.parse()).transpose()?.unwrap_or(1);
     let scale: f64 = argv.get(2).map(|a| a.parse()).transpose()?.unwrap_or(1.0);
-    let scene = Scene::parse(&scene_text(scale), std::path::Path::new("<tt_profile>"))?;
+    let row = table1_row("14").ok_or("no Table 1 row for Fig. 14")?;
+    let scene = Scene::parse(&table1_scene(row, scale), std::path::Path::new("<tt_profile>"))?;
     let mut world = World::from_scene(&scene)?.world;
-    for tree in &mut world.trees {
-        let (lo, hi) = tree.model.graph.bounds_with_radius();
-        let top = lo.y + 0.2 * (hi.y - lo.y);
-        let s = &mut tree.surface;
-        for (i, c) in tree.element_centres.iter().enumerate() {
-            if c.y < top {
-                s.t_s[i] = s.t_s[i].max(400.0);
-                s.w[i] = 0.0;
-            }
-        }
-    }
+    light_lower_fifth(&mut world);
     let dt = world.sim.dt;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
     pool.install(|| {

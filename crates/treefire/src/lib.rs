@@ -28,6 +28,7 @@ pub mod rod;
 pub mod scene;
 pub mod scene_checks;
 pub mod scene_override;
+pub mod table1;
 pub mod tree;
 pub mod validation;
 pub mod world;
