@@ -9,7 +9,7 @@ use super::forces::{add_forces, downsample_pair, ForceCoefficients, ForceScratch
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
-use super::tiles::VelocityTiles;
+use super::tiles::{TileActivity, VelocityTiles};
 use super::turbulence::{
     eddy_diffusivity, eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, ideal_gas_buoyancy, EddyFields, EddyModel,
     EddyPass,
@@ -331,14 +331,7 @@ impl FluidSolver {
         let h = self.domain.scalar_dx();
         let n = diffusion_substeps(self.params.alpha, dt, h);
         let sub = dt / n as f32;
-        // Rows far from every active tile hold zeros: only their sources remain.
-        let rows_on = match self.scalar_scratch.activity() {
-            Some(act) => {
-                act.rows_near_active(sd, n as usize, &mut self.diffuse_rows);
-                Some(&self.diffuse_rows[..])
-            }
-            None => None,
-        };
+        let rows_on = diffusion_rows(self.scalar_scratch.activity(), sd, n, &mut self.diffuse_rows);
         for s in 0..n {
             let last = s + 1 == n;
             let c = ScalarPass {
@@ -364,13 +357,7 @@ impl FluidSolver {
         let p = &self.params;
         let n = eddy_substeps(p.alpha + self.eddy_max, dt, h, p.eddy_substeps);
         let sub = dt / n as f32;
-        let rows_on = match self.scalar_scratch.activity() {
-            Some(act) => {
-                act.rows_near_active(sd, n as usize, &mut self.diffuse_rows);
-                Some(&self.diffuse_rows[..])
-            }
-            None => None,
-        };
+        let rows_on = diffusion_rows(self.scalar_scratch.activity(), sd, n, &mut self.diffuse_rows);
         for s in 0..n {
             let last = s + 1 == n;
             let c = EddyPass {
@@ -502,4 +489,18 @@ impl FluidSolver {
     pub fn trace(&self) -> TraceVelocity<'_> {
         self.trace_velocity()
     }
+}
+
+/// The scalar rows a diffusion of `substeps` explicit passes must compute, as
+/// one flag per row (j, k) in `rows`; `None` (every row) for the dense solver.
+/// Rows far from every active tile hold zeros, so only their sources remain.
+fn diffusion_rows<'a>(
+    activity: Option<&TileActivity>,
+    sd: Dims,
+    substeps: u32,
+    rows: &'a mut [u8],
+) -> Option<&'a [u8]> {
+    let act = activity?;
+    act.rows_near_active(sd, substeps as usize, rows);
+    Some(rows)
 }
