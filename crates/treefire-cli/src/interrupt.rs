@@ -83,12 +83,12 @@ impl StopFlags {
     }
 }
 
-/// Writes what an interrupted run has: metrics.csv with a last row at the
-/// frame it stopped (if not written yet), summary.json with `"interrupted"`,
+/// Writes what an interrupted run has: metrics.csv and trees.csv with a last
+/// row at the frame it stopped (if not written yet), summary.json with `"interrupted"`,
 /// the signal and the frames done; then returns [`Interrupted`].
 pub fn finish_interrupted(
     out: &std::path::Path,
-    rows: &mut Vec<treefire::metrics::MetricsRow>,
+    (rows, tree_rows): (&mut Vec<treefire::metrics::MetricsRow>, &mut Vec<treefire::metrics::TreeRow>),
     world: &treefire::world::World,
     summary: &treefire::metrics::Summary,
     signal: StopSignal,
@@ -100,6 +100,7 @@ pub fn finish_interrupted(
     let last = world.metrics();
     if rows.last().is_none_or(|r| r.time_s < last.time_s) {
         rows.push(last);
+        treefire::metrics::push_tree_rows(world, tree_rows);
     }
     let mut csv = format!("{METRICS_HEADER}\n");
     for r in rows.iter() {
@@ -107,6 +108,7 @@ pub fn finish_interrupted(
         csv.push('\n');
     }
     write_atomic(&out.join("metrics.csv"), csv.as_bytes())?;
+    write_atomic(&out.join("trees.csv"), crate::run_trees::trees_csv(tree_rows).as_bytes())?;
     let mut json = serde_json::to_value(summary)?;
     if let Some(obj) = json.as_object_mut() {
         obj.insert("interrupted".into(), true.into());

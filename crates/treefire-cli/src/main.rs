@@ -16,6 +16,7 @@ mod render_cmd;
 mod run_checkpoint;
 mod run_cmd;
 mod run_plots;
+mod run_trees;
 mod sweep_cmd;
 mod tree_cmd;
 mod validate_cmd;

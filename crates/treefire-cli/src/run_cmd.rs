@@ -6,12 +6,13 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use treefire::export::{write_atomic, ExportSet, Exporter};
-use treefire::metrics::{summarize, MetricsRow, DEFAULT_FLAME_THRESHOLD_W};
+use treefire::metrics::{push_tree_rows, summarize, summarize_trees, MetricsRow, TreeRow, DEFAULT_FLAME_THRESHOLD_W};
 use treefire::scene::Scene;
 use treefire::world::World;
 use treefire::world_builder::default_scene;
 
 use crate::run_checkpoint::{metrics_csv, Checkpointer, Resume};
+use crate::run_trees::{push_row, resumed_tree_rows, tree_sources, trees_csv};
 
 #[derive(Args, Clone)]
 pub struct RunArgs {
@@ -66,6 +67,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let every = ((scene.output.interval / dt).round() as u64).max(1);
     let initial_mass = world.initial_mass();
     let counts = world.counts();
+    let tree_initial_mass: Vec<f64> = world.trees.iter().map(|t| t.initial_mass()).collect();
     if !args.quiet {
         eprintln!(
             "treefire run: {} tree(s), {} particles, {} vertices, {} leaves; fire grid {:?}; {frames} frames of {dt} s",
@@ -80,9 +82,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Some(r) => r.restore(&mut world, every, frames)?,
         None => vec![world.metrics()],
     };
+    let mut tree_rows: Vec<TreeRow> = Vec::new();
+    match &resume {
+        Some(r) => tree_rows = resumed_tree_rows(&r.dir, rows.last().map_or(0.0, |m| m.time_s)),
+        None => push_tree_rows(&world, &mut tree_rows),
+    }
     let checkpointer = Checkpointer::new(&args.checkpoint, dt, frames, &args.out)?;
     let mut csv = metrics_csv(&rows);
+    let mut tcsv = trees_csv(&tree_rows);
     write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+    write_atomic(&args.out.join("trees.csv"), tcsv.as_bytes())?;
     let mut exporter = Exporter::new(&world, exports, &args.out, every as f64 * dt as f64)?;
     if resume.is_some() {
         // Exports go on numbering after the output steps already written; the
@@ -106,11 +115,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
             csv.push_str(&row.to_csv());
             csv.push('\n');
             rows.push(row);
+            let first = tree_rows.len();
+            push_tree_rows(&world, &mut tree_rows);
+            tree_rows[first..].iter().for_each(|r| push_row(&mut tcsv, r));
             exporter.write_step(&world)?;
             // Rewriting the whole file every row is quadratic in the run length:
             // at most once per wall-clock second, and always at the end.
             if f == frames || last_csv_write.elapsed().as_secs_f32() >= 1.0 {
                 write_atomic(&args.out.join("metrics.csv"), csv.as_bytes())?;
+                write_atomic(&args.out.join("trees.csv"), tcsv.as_bytes())?;
                 last_csv_write = Instant::now();
             }
         }
@@ -122,9 +135,18 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if exports.plots {
         crate::run_plots::write_plots(&args.out.join("plots"), &rows)?;
     }
-    let summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
+    let mut summary = summarize(&rows, DEFAULT_FLAME_THRESHOLD_W, initial_mass, counts);
+    summary.trees = summarize_trees(&tree_rows, DEFAULT_FLAME_THRESHOLD_W, &tree_initial_mass, &tree_sources(&scene));
     if let Some((signal, done)) = stopped {
-        return crate::interrupt::finish_interrupted(&args.out, &mut rows, &world, &summary, signal, done, frames);
+        return crate::interrupt::finish_interrupted(
+            &args.out,
+            (&mut rows, &mut tree_rows),
+            &world,
+            &summary,
+            signal,
+            done,
+            frames,
+        );
     }
     world.fluid.write_temperature_slice(&args.out.join("temperature_slice.png"), 600.0, 4)?;
     write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::combustion::{LeafState, SurfaceState};
+use crate::world::World;
 
 /// Area-weighted sums over surface elements, combinable across trees.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -245,22 +246,18 @@ pub struct Summary {
     pub mean_tt_ms: f64,
     /// Mean combustion time per frame, ms.
     pub mean_tc_ms: f64,
+    /// Per tree, in scene order (filled by the caller from `trees.csv` rows,
+    /// [`summarize_trees`]; absent when empty).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trees: Vec<TreeSummary>,
 }
 
 /// Builds the summary from every output step's row (`rows`, in time order).
 /// A flame is visible when the wood's own heat release reaches
 /// `flame_threshold_w`; `initial_mass` is wood + leaves at t = 0.
 pub fn summarize(rows: &[MetricsRow], flame_threshold_w: f64, initial_mass: f64, counts: [usize; 3]) -> Summary {
-    let flaming = |r: &MetricsRow| r.heat_release_rate_w >= flame_threshold_w;
-    let ignition = rows.iter().position(flaming);
-    let mut flame_out = None;
-    if let Some(i0) = ignition {
-        let last = rows.iter().rposition(flaming).unwrap_or(i0);
-        if last + 1 < rows.len() {
-            flame_out = Some(rows[last + 1].time_s);
-        }
-    }
-    let ignition_time_s = ignition.map(|i| rows[i].time_s);
+    let series: Vec<(f64, f64)> = rows.iter().map(|r| (r.time_s, r.heat_release_rate_w)).collect();
+    let (ignition_time_s, flame_out) = flame_times(&series, flame_threshold_w);
     let (peak_i, peak) = rows.iter().enumerate().fold((0, 0.0f64), |(bi, b), (i, r)| {
         if r.mass_loss_rate_kg_s > b {
             (i, r.mass_loss_rate_kg_s)
@@ -290,6 +287,7 @@ pub fn summarize(rows: &[MetricsRow], flame_threshold_w: f64, initial_mass: f64,
         mean_tf_ms: rows.iter().map(|r| r.tf_ms).sum::<f64>() / n,
         mean_tt_ms: rows.iter().map(|r| r.tt_ms).sum::<f64>() / n,
         mean_tc_ms: rows.iter().map(|r| r.tc_ms).sum::<f64>() / n,
+        trees: Vec::new(),
     }
 }
 
@@ -322,5 +320,213 @@ mod summary_tests {
         let s = summarize(&rows, 5.0, 1.0, [0; 3]);
         assert_eq!(s.ignition_time_s, Some(0.0));
         assert_eq!(s.flame_out_time_s, None);
+    }
+}
+
+/// One tree's values at one output step: a row of `trees.csv`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct TreeRow {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Index of the tree in the scene (`[[tree]]` order, from 0).
+    pub tree: usize,
+    /// Heat released into the air by this tree's own flames, W (as [`MetricsRow::heat_release_rate_w`]).
+    pub heat_release_rate_w: f64,
+    /// −d(wood + leaf mass)/dt of this tree, kg s⁻¹.
+    pub mass_loss_rate_kg_s: f64,
+    /// Remaining virgin wood, kg.
+    pub wood_mass_kg: f64,
+    /// Remaining leaf mass, kg.
+    pub leaf_mass_kg: f64,
+    /// Bark area with k > 0, m² (initial areas A0).
+    pub burning_area_m2: f64,
+    /// Burning area / this tree's bark area.
+    pub burning_fraction: f64,
+    /// Hottest surface element of this tree, °C.
+    pub max_surface_temp_c: f64,
+    /// Area-weighted mean surface temperature of this tree, °C.
+    pub mean_surface_temp_c: f64,
+}
+
+/// The CSV header of `trees.csv`, in column order.
+pub const TREES_HEADER: &str = "time_s,tree,heat_release_rate_w,mass_loss_rate_kg_s,wood_mass_kg,leaf_mass_kg,burning_area_m2,burning_fraction,max_surface_temp_c,mean_surface_temp_c";
+
+impl TreeRow {
+    /// Builds a row from one tree's surface sums and its other values (same
+    /// definitions as [`MetricsRow::from_totals`]).
+    pub fn from_totals(
+        time_s: f64,
+        tree: usize,
+        s: &SurfaceTotals,
+        leaf_mass_kg: f64,
+        mass_loss_rate_kg_s: f64,
+        heat_release_rate_w: f64,
+    ) -> Self {
+        let a = s.area0.max(f64::MIN_POSITIVE);
+        TreeRow {
+            time_s,
+            tree,
+            heat_release_rate_w,
+            mass_loss_rate_kg_s,
+            wood_mass_kg: s.mass,
+            leaf_mass_kg,
+            burning_area_m2: s.burning_area0,
+            burning_fraction: s.burning_area0 / a,
+            max_surface_temp_c: if s.max_temp.is_finite() { s.max_temp as f64 } else { 0.0 },
+            mean_surface_temp_c: s.temp_area / a,
+        }
+    }
+
+    /// The row as CSV (no newline), columns as [`TREES_HEADER`].
+    pub fn to_csv(&self) -> String {
+        format!(
+            "{:.3},{},{:.6e},{:.6e},{:.9e},{:.9e},{:.6e},{:.6},{:.2},{:.2}",
+            self.time_s,
+            self.tree,
+            self.heat_release_rate_w,
+            self.mass_loss_rate_kg_s,
+            self.wood_mass_kg,
+            self.leaf_mass_kg,
+            self.burning_area_m2,
+            self.burning_fraction,
+            self.max_surface_temp_c,
+            self.mean_surface_temp_c
+        )
+    }
+
+    /// Parses a line written by [`TreeRow::to_csv`] (`None` if it is not one).
+    pub fn from_csv(line: &str) -> Option<Self> {
+        let f: Vec<&str> = line.trim().split(',').collect();
+        if f.len() != TREES_HEADER.split(',').count() {
+            return None;
+        }
+        let v = |i: usize| f[i].parse::<f64>().ok().filter(|x| x.is_finite());
+        Some(TreeRow {
+            time_s: v(0)?,
+            tree: f[1].parse().ok()?,
+            heat_release_rate_w: v(2)?,
+            mass_loss_rate_kg_s: v(3)?,
+            wood_mass_kg: v(4)?,
+            leaf_mass_kg: v(5)?,
+            burning_area_m2: v(6)?,
+            burning_fraction: v(7)?,
+            max_surface_temp_c: v(8)?,
+            mean_surface_temp_c: v(9)?,
+        })
+    }
+}
+
+/// One tree in `summary.json`'s `"trees"` array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TreeSummary {
+    /// Index of the tree in the scene (`[[tree]]` order, from 0).
+    pub tree: usize,
+    /// The scene's `preset` or `file` of this tree.
+    pub source: String,
+    /// First output time this tree's own heat release reaches the flame
+    /// threshold, s (`null` if never) — the world-level definition per tree.
+    pub ignition_time_s: Option<f64>,
+    /// As [`Summary::flame_out_time_s`], for this tree.
+    pub flame_out_time_s: Option<f64>,
+    /// Highest heat-release rate of this tree, W.
+    pub peak_heat_release_rate_w: f64,
+    /// When it happened, s.
+    pub time_of_peak_hrr_s: f64,
+    /// Remaining wood + leaf mass of this tree / its initial.
+    pub final_mass_fraction: f64,
+}
+
+/// Ignition and flame-out times of a heat-release series `(time, W)` in time
+/// order, with the threshold rule of [`summarize`].
+fn flame_times(series: &[(f64, f64)], flame_threshold_w: f64) -> (Option<f64>, Option<f64>) {
+    let flaming = |p: &(f64, f64)| p.1 >= flame_threshold_w;
+    let Some(i0) = series.iter().position(flaming) else { return (None, None) };
+    let last = series.iter().rposition(flaming).unwrap_or(i0);
+    (Some(series[i0].0), series.get(last + 1).map(|p| p.0))
+}
+
+/// Per-tree summaries from every output step's tree rows (`rows`, in time
+/// order, any tree order within a step). `sources[i]` names tree i,
+/// `initial_mass[i]` is its wood + leaves at t = 0.
+pub fn summarize_trees(
+    rows: &[TreeRow],
+    flame_threshold_w: f64,
+    initial_mass: &[f64],
+    sources: &[String],
+) -> Vec<TreeSummary> {
+    (0..initial_mass.len())
+        .map(|i| {
+            let series: Vec<(f64, f64)> =
+                rows.iter().filter(|r| r.tree == i).map(|r| (r.time_s, r.heat_release_rate_w)).collect();
+            let (ignition_time_s, flame_out_time_s) = flame_times(&series, flame_threshold_w);
+            let peak = series.iter().copied().fold((0.0, 0.0f64), |b, p| if p.1 > b.1 { p } else { b });
+            let last = rows.iter().rev().find(|r| r.tree == i);
+            let m0 = initial_mass[i];
+            TreeSummary {
+                tree: i,
+                source: sources.get(i).cloned().unwrap_or_default(),
+                ignition_time_s,
+                flame_out_time_s,
+                peak_heat_release_rate_w: peak.1,
+                time_of_peak_hrr_s: peak.0,
+                final_mass_fraction: match last {
+                    Some(r) if m0 > 0.0 => (r.wood_mass_kg + r.leaf_mass_kg) / m0,
+                    _ => 1.0,
+                },
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tree_tests {
+    use super::*;
+
+    fn row(t: f64, tree: usize, hrr: f64) -> TreeRow {
+        TreeRow { time_s: t, tree, heat_release_rate_w: hrr, wood_mass_kg: 1.0, ..Default::default() }
+    }
+
+    #[test]
+    fn each_tree_has_its_own_ignition_and_peak() {
+        let mut rows = Vec::new();
+        for (i, (a, b)) in [(0.0, 0.0), (10.0, 0.0), (50.0, 1.0), (2.0, 8.0), (0.0, 1.0)].iter().enumerate() {
+            rows.push(row(i as f64, 0, *a));
+            rows.push(row(i as f64, 1, *b));
+        }
+        let s = summarize_trees(&rows, 5.0, &[2.0, 1.0, 1.0], &["bush".into(), "fir".into()]);
+        assert_eq!(s.len(), 3);
+        assert_eq!((s[0].ignition_time_s, s[0].flame_out_time_s), (Some(1.0), Some(3.0)));
+        assert_eq!((s[0].peak_heat_release_rate_w, s[0].time_of_peak_hrr_s), (50.0, 2.0));
+        assert_eq!(s[0].final_mass_fraction, 0.5);
+        assert_eq!((s[1].ignition_time_s, s[1].flame_out_time_s), (Some(3.0), Some(4.0)));
+        assert_eq!(s[1].source, "fir");
+        assert_eq!(s[2].ignition_time_s, None);
+        assert_eq!(s[2].final_mass_fraction, 1.0);
+    }
+
+    #[test]
+    fn csv_round_trips() {
+        let r = TreeRow { time_s: 1.5, tree: 3, heat_release_rate_w: 12.5, burning_fraction: 0.25, ..row(0.0, 0, 0.0) };
+        assert_eq!(TreeRow::from_csv(&r.to_csv()), Some(r));
+        assert_eq!(r.to_csv().split(',').count(), TREES_HEADER.split(',').count());
+        assert_eq!(TreeRow::from_csv("1,2,3"), None);
+    }
+}
+
+/// Appends one [`TreeRow`] per tree of `world` at its current time to `out`
+/// (called at output steps only, never inside the frame step). The per-tree
+/// values are the same sums [`World::metrics`] adds up, so the trees' heat
+/// release and masses sum to the world's.
+pub fn push_tree_rows(world: &World, out: &mut Vec<TreeRow>) {
+    for (i, t) in world.trees.iter().enumerate() {
+        let totals = SurfaceTotals::merge(SurfaceTotals::default(), SurfaceTotals::of(&t.surface));
+        out.push(TreeRow::from_totals(
+            world.time,
+            i,
+            &totals,
+            leaf_mass(&t.leaves),
+            t.mass_loss_rate(),
+            t.heat_release_rate(),
+        ));
     }
 }
