@@ -84,7 +84,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     };
     let mut tree_rows: Vec<TreeRow> = Vec::new();
     match &resume {
-        Some(r) => tree_rows = resumed_tree_rows(&r.dir, rows.last().map_or(0.0, |m| m.time_s)),
+        Some(r) => tree_rows = resumed_tree_rows(&r.dir, &rows),
         None => push_tree_rows(&world, &mut tree_rows),
     }
     let checkpointer = Checkpointer::new(&args.checkpoint, dt, frames, &args.out)?;

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use treefire::metrics::{TreeRow, TREES_HEADER};
+use treefire::metrics::{MetricsRow, TreeRow, TREES_HEADER};
 use treefire::scene::Scene;
 
 /// `trees.csv` text of `rows`.
@@ -35,12 +35,20 @@ pub fn tree_sources(scene: &Scene) -> Vec<String> {
         .collect()
 }
 
-/// A resumed run's tree rows so far: the rows of `DIR/trees.csv` up to the
-/// last restored metrics row's time `until_s` (the file may be ahead of the
-/// checkpoint). Empty if the folder has no `trees.csv` (written by an older
+/// A resumed run's tree rows so far: the rows of `DIR/trees.csv` at the times
+/// of the restored metrics rows `rows` (the file may be ahead of the
+/// checkpoint), their times set to those rows' exact times (the file has 3
+/// decimals). Empty if the folder has no `trees.csv` (written by an older
 /// treefire); unreadable lines are skipped.
-pub fn resumed_tree_rows(dir: &Path, until_s: f64) -> Vec<TreeRow> {
+pub fn resumed_tree_rows(dir: &Path, rows: &[MetricsRow]) -> Vec<TreeRow> {
     let Ok(text) = std::fs::read_to_string(dir.join("trees.csv")) else { return Vec::new() };
-    // Times are written with 3 decimals.
-    text.lines().skip(1).filter_map(TreeRow::from_csv).filter(|r| r.time_s <= until_s + 5e-4).collect()
+    text.lines()
+        .skip(1)
+        .filter_map(TreeRow::from_csv)
+        .filter_map(|mut r| {
+            let m = rows.iter().find(|m| (m.time_s - r.time_s).abs() <= 5e-4)?;
+            r.time_s = m.time_s;
+            Some(r)
+        })
+        .collect()
 }

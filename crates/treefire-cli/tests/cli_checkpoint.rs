@@ -85,6 +85,10 @@ fn checkpoint_and_resume_equal_an_uninterrupted_run() {
     for k in ["ignition_time_s", "peak_mass_loss_rate_kg_s", "final_mass_fraction"] {
         assert_eq!(sa[k], sb[k], "summary {k}");
     }
+    // trees.csv has no wall-clock columns: the resumed file equals the whole run's.
+    let trees = |d: &Path| std::fs::read_to_string(d.join("trees.csv")).unwrap();
+    assert_eq!(trees(&whole), trees(&cut));
+    assert_eq!(sa["trees"], sb["trees"], "summary trees");
 }
 
 fn one_line_error(o: &Output, needle: &str) {

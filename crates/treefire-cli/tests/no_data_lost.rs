@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const OUTPUTS: [&str; 4] = ["metrics.csv", "summary.json", "scene.toml", "temperature_slice.png"];
+const OUTPUTS: [&str; 5] = ["metrics.csv", "trees.csv", "summary.json", "scene.toml", "temperature_slice.png"];
 
 fn scene(dir: &Path, duration: f32) -> PathBuf {
     let p = dir.join("long.toml");
@@ -60,17 +60,17 @@ fn check_outputs(dir: &Path) -> Vec<String> {
         assert!(OUTPUTS.contains(&name.as_str()), "unexpected file {name} could pass for an output");
         let p = dir.join(&name);
         match name.as_str() {
-            "metrics.csv" => {
+            "metrics.csv" | "trees.csv" => {
                 let text = std::fs::read_to_string(&p).unwrap();
                 let mut lines = text.lines();
                 let cols = lines.next().expect("header").split(',').count();
                 let mut rows = 0;
                 for l in lines {
-                    assert_eq!(l.split(',').count(), cols, "ragged metrics.csv row `{l}`");
+                    assert_eq!(l.split(',').count(), cols, "ragged {name} row `{l}`");
                     assert!(l.split(',').all(|v| v.trim().parse::<f64>().is_ok()), "bad value in `{l}`");
                     rows += 1;
                 }
-                assert!(text.ends_with('\n') && rows >= 1, "metrics.csv incomplete");
+                assert!(text.ends_with('\n') && rows >= 1, "{name} incomplete");
             }
             "summary.json" => {
                 let _: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
@@ -143,7 +143,7 @@ fn a_finished_run_writes_every_output_validly() {
     assert_eq!(code, Some(0), "{stderr}");
     let mut found = check_outputs(&out);
     found.sort();
-    assert_eq!(found, ["metrics.csv", "scene.toml", "summary.json", "temperature_slice.png"]);
+    assert_eq!(found, ["metrics.csv", "scene.toml", "summary.json", "temperature_slice.png", "trees.csv"]);
 }
 
 #[test]

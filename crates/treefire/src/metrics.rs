@@ -377,10 +377,12 @@ impl TreeRow {
         }
     }
 
-    /// The row as CSV (no newline), columns as [`TREES_HEADER`].
+    /// The row as CSV (no newline), columns as [`TREES_HEADER`]. Heat release,
+    /// mass-loss rate and masses are written exactly (shortest round-trip
+    /// form), so a resumed run's per-tree summary equals an uninterrupted one's.
     pub fn to_csv(&self) -> String {
         format!(
-            "{:.3},{},{:.6e},{:.6e},{:.9e},{:.9e},{:.6e},{:.6},{:.2},{:.2}",
+            "{:.3},{},{:e},{:e},{:e},{:e},{:.6e},{:.6},{:.2},{:.2}",
             self.time_s,
             self.tree,
             self.heat_release_rate_w,
