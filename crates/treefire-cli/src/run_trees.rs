@@ -1,0 +1,54 @@
+//! `trees.csv` of `treefire run`: one row per tree per output step
+//! ([`treefire::metrics::TreeRow`]), and the per-tree part of `summary.json`.
+
+use std::path::Path;
+
+use treefire::metrics::{MetricsRow, TreeRow, TREES_HEADER};
+use treefire::scene::Scene;
+
+/// `trees.csv` text of `rows`.
+pub fn trees_csv(rows: &[TreeRow]) -> String {
+    let mut csv = format!("{TREES_HEADER}\n");
+    for r in rows {
+        push_row(&mut csv, r);
+    }
+    csv
+}
+
+/// Appends one row and its newline.
+pub fn push_row(csv: &mut String, r: &TreeRow) {
+    csv.push_str(&r.to_csv());
+    csv.push('\n');
+}
+
+/// What each `[[tree]]` of the scene is: its `preset` or its `file`
+/// (a tree with neither is the generator's default, `deciduous`).
+pub fn tree_sources(scene: &Scene) -> Vec<String> {
+    scene
+        .trees
+        .iter()
+        .map(|t| match (&t.preset, &t.file) {
+            (Some(p), _) => p.clone(),
+            (None, Some(f)) => f.display().to_string(),
+            (None, None) => "deciduous".to_string(),
+        })
+        .collect()
+}
+
+/// A resumed run's tree rows so far: the rows of `DIR/trees.csv` at the times
+/// of the restored metrics rows `rows` (the file may be ahead of the
+/// checkpoint), their times set to those rows' exact times (the file has 3
+/// decimals). Empty if the folder has no `trees.csv` (written by an older
+/// treefire); unreadable lines are skipped.
+pub fn resumed_tree_rows(dir: &Path, rows: &[MetricsRow]) -> Vec<TreeRow> {
+    let Ok(text) = std::fs::read_to_string(dir.join("trees.csv")) else { return Vec::new() };
+    text.lines()
+        .skip(1)
+        .filter_map(TreeRow::from_csv)
+        .filter_map(|mut r| {
+            let m = rows.iter().find(|m| (m.time_s - r.time_s).abs() <= 5e-4)?;
+            r.time_s = m.time_s;
+            Some(r)
+        })
+        .collect()
+}
