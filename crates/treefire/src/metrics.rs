@@ -172,25 +172,32 @@ impl MetricsRow {
         format!(
             "{:.3},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6e},{:.6e},{:.2},{:.2},{:.2},{:.6},{},{:.3},{:.3},{:.3}",
             self.time_s,
-            self.wood_mass_kg,
-            self.leaf_mass_kg,
-            self.mass_loss_rate_kg_s,
-            self.heat_release_rate_w,
-            self.burning_area_m2,
-            self.burning_fraction,
-            self.charred_fraction,
-            self.mean_char_thickness_m,
-            self.mean_pyrolysis_depth_m,
-            self.max_surface_temp_c,
-            self.mean_surface_temp_c,
-            self.max_air_temp_c,
-            self.mean_moisture,
+            pz(self.wood_mass_kg),
+            pz(self.leaf_mass_kg),
+            pz(self.mass_loss_rate_kg_s),
+            pz(self.heat_release_rate_w),
+            pz(self.burning_area_m2),
+            pz(self.burning_fraction),
+            pz(self.charred_fraction),
+            pz(self.mean_char_thickness_m),
+            pz(self.mean_pyrolysis_depth_m),
+            pz(self.max_surface_temp_c),
+            pz(self.mean_surface_temp_c),
+            pz(self.max_air_temp_c),
+            pz(self.mean_moisture),
             self.broken_elements,
             self.tf_ms,
             self.tt_ms,
             self.tc_ms
         )
     }
+}
+
+/// `x` with a negative zero made positive (−0.0 + 0.0 = +0.0; every other value
+/// unchanged), so the CSV files print `0` rather than `-0` for quantities that
+/// are zero (e.g. the mass-loss rate −dm/dt of an unburnt tree).
+fn pz(x: f64) -> f64 {
+    x + 0.0
 }
 
 #[cfg(test)]
@@ -385,14 +392,14 @@ impl TreeRow {
             "{:.3},{},{:e},{:e},{:e},{:e},{:.6e},{:.6},{:.2},{:.2}",
             self.time_s,
             self.tree,
-            self.heat_release_rate_w,
-            self.mass_loss_rate_kg_s,
-            self.wood_mass_kg,
-            self.leaf_mass_kg,
-            self.burning_area_m2,
-            self.burning_fraction,
-            self.max_surface_temp_c,
-            self.mean_surface_temp_c
+            pz(self.heat_release_rate_w),
+            pz(self.mass_loss_rate_kg_s),
+            pz(self.wood_mass_kg),
+            pz(self.leaf_mass_kg),
+            pz(self.burning_area_m2),
+            pz(self.burning_fraction),
+            pz(self.max_surface_temp_c),
+            pz(self.mean_surface_temp_c)
         )
     }
 
