@@ -149,6 +149,8 @@ fn swirl_run(mut s: AdvectScratch, threads: usize, dt: f32, steps: usize) -> (Ve
     let tv = TraceVelocity::new(&vel, vd, 2.0 * h);
     let lay = Layout::new(d, h, Vec3::splat(0.5));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    // One ring per thread, made before the steps (the step never allocates).
+    s.reserve_fused_rings(d, vd.nx, threads);
     let mut fused = true;
     let (a, b) = pool.install(|| {
         let (mut a, mut b) = (a0.clone(), b0.clone());

@@ -213,6 +213,15 @@ impl AdvectScratch {
         s
     }
 
+    /// Makes sure the fused T/S pass has a slab ring for each of `chunks`
+    /// chunks, on a grid of `dims` samples traced with a velocity grid
+    /// `trace_nx` cells wide. Allocates: call it outside the step
+    /// ([`Self::for_grids`] does it for the threads of the current pool; a step
+    /// in a bigger pool shares the rings it has, with the same result).
+    pub fn reserve_fused_rings(&mut self, dims: Dims, trace_nx: usize, chunks: usize) {
+        reserve_rings(&mut self.rings, dims, trace_nx, chunks);
+    }
+
     /// Scratch that computes every sample (no activity tiles); the reference
     /// the tiled pass is tested against.
     pub fn without_tiles(len: usize) -> Self {
@@ -415,9 +424,12 @@ fn advect_pair_impl<const Z: bool>(
         let need = act.map(|_| &s.need[..]);
         if let Some((zlo, zhi)) = fwd_z_window(&s.fwd[..td.len()], td, need, scale) {
             let r = ((zhi - zlo + 1) as usize).next_power_of_two().max(2);
-            if r <= RING_MAX {
-                let chunks = rayon::current_num_threads().clamp(1, d.nz);
-                reserve_rings(&mut s.rings, d, td.nx, chunks);
+            // The rings are made with the scratch (one per thread of the pool it
+            // was built in); a bigger pool shares them in fewer chunks, and rings
+            // for another grid fall back to the two passes: the step never
+            // allocates. The chunking does not change the result.
+            let chunks = rayon::current_num_threads().clamp(1, d.nz).min(s.rings.len());
+            if r <= RING_MAX && chunks > 0 && s.rings[0].fits(d, td.nx) {
                 let back = &s.back[..td.len()];
                 let fwd = &s.fwd[..td.len()];
                 let cx = PairCtx { lay, tv, st, rl, scale, tiles, act, a, b, back, fwd };

@@ -264,7 +264,9 @@ impl FluidSolver {
         if self.params.ideal_gas_buoyancy {
             ideal_gas_buoyancy(&mut self.forces.coarse_t, d, self.ambient);
         }
-        if self.params.vorticity > 0.0 {
+        // The centred velocity after advection, before the forces: vorticity
+        // confinement and the sub-grid eddy viscosity both use it.
+        if self.params.vorticity > 0.0 || self.params.smagorinsky > 0.0 {
             centre_velocity(&self.vel, d, &mut self.centred);
         }
         let p = &self.params;
@@ -278,10 +280,8 @@ impl FluidSolver {
         add_forces(&mut self.vel, &self.centred, d, dx, dt, c, &mut self.forces, near);
         if p.smagorinsky > 0.0 {
             // Sub-grid eddy viscosity ν_t = Pr_t·α_t (`turbulence`), from the
-            // advected velocity; α_t is kept for the scalar diffusion.
-            if p.vorticity <= 0.0 {
-                centre_velocity(&self.vel, d, &mut self.centred);
-            }
+            // advected velocity before the forces; α_t is kept for the scalar
+            // diffusion.
             let m = EddyModel { cs: p.smagorinsky, prandtl: p.turbulent_prandtl };
             self.eddy_max = eddy_diffusivity(&self.centred, d, dx, m, &mut self.eddy);
             eddy_viscosity_step(&self.vel, &mut self.vel_out, &self.eddy, d, dx, dt, p.turbulent_prandtl);
