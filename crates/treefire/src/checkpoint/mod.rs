@@ -218,6 +218,7 @@ impl Checkpoint {
     pub fn restore(&self, world: &mut World) -> Result<(), CheckpointError> {
         let mut r = Reader { arrays: &self.container.arrays, next: 0, error: None };
         world.visit_state(&mut r);
+        world.state_restored();
         if let Some(e) = r.error {
             return Err(CheckpointError::Mismatch(e));
         }

@@ -20,9 +20,6 @@ impl BurningTree {
         visit_vec3s(v, &format!("{p}.element_centres"), &mut self.element_centres);
         visit_vec3s(v, &format!("{p}.leaf_positions"), &mut self.leaf_positions);
         visit_rods(v, &format!("{p}.rods"), &mut self.rods);
-        // Caches keyed on the surface state: recomputed in full after a restore.
-        self.sunk.invalidate();
-        self.burnt.invalidate();
     }
 }
 
@@ -35,6 +32,15 @@ impl World {
         self.fluid.visit_state(v, "fire");
         for (i, t) in self.trees.iter_mut().enumerate() {
             t.visit_state(v, &format!("tree[{i}]"));
+        }
+    }
+
+    /// After a restore: the caches keyed on the surface state (char-deformed
+    /// rest positions, burnt-mechanics sums) are recomputed in full next frame.
+    pub(crate) fn state_restored(&mut self) {
+        for t in &mut self.trees {
+            t.sunk.invalidate();
+            t.burnt.invalidate();
         }
     }
 }
