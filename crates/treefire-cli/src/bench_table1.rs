@@ -10,7 +10,10 @@
 //!
 //! `--json` prints one object `{"machine": {"threads", "stream_gbs"}, "rows":
 //! [{"figure", "np", "nv", "nl", "tf_ms", "tt_ms", "tc_ms", "paper": {"tf_ms",
-//! "tt_ms", "tc_ms"}, "kernels": [{"name", "ms", "bytes", "gbs", "of_stream"}]}]}`.
+//! "tt_ms", "tc_ms"}, "kernels": [{"name", "ms", "bytes", "gbs", "of_stream"}],
+//! "tf_stages_ms": {"splat", "emitters", "advect_velocity", "forces", "project",
+//! "advect_scalars", "diffuse_cool"}}]}` (TF's parts, each its own median; splat is
+//! the trees' release into the grid, TF minus the fluid stages).
 
 use std::time::Instant;
 
@@ -62,8 +65,15 @@ struct Measured {
     tf: f64,
     tt: f64,
     tc: f64,
+    /// Median ms of TF's parts: splat (the trees' release into the grid) and
+    /// the fluid stages of [`TF_STAGES`].
+    tf_stages: [f64; 7],
     kernels: Vec<Kernel>,
 }
+
+/// Names of [`Measured::tf_stages`].
+const TF_STAGES: [&str; 7] =
+    ["splat", "emitters", "advect_velocity", "forces", "project", "advect_scalars", "diffuse_cool"];
 
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
@@ -89,6 +99,7 @@ fn measure(row: &Row, args: &BenchTableArgs) -> Result<Measured> {
     let frames = args.frames.max(1);
     let (mut tf, mut tt, mut tc) = (Vec::new(), Vec::new(), Vec::new());
     let (mut adv_v, mut adv_s) = (Vec::new(), Vec::new());
+    let mut stages: [Vec<f64>; 7] = Default::default();
     for _ in 0..frames {
         world.step(dt);
         let t = world.timings;
@@ -98,7 +109,14 @@ fn measure(row: &Row, args: &BenchTableArgs) -> Result<Measured> {
         let ft = world.fluid.timings();
         adv_v.push(ft.advect_velocity.as_secs_f64() * 1e3);
         adv_s.push(ft.advect_scalars.as_secs_f64() * 1e3);
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let fluid = [ft.emitters, ft.advect_velocity, ft.forces, ft.project, ft.advect_scalars, ft.diffuse_cool];
+        stages[0].push((t.fire_ms - ms(ft.total())).max(0.0));
+        for (v, d) in stages[1..].iter_mut().zip(fluid) {
+            v.push(ms(d));
+        }
     }
+    let tf_stages = stages.map(|mut v| median(&mut v));
     // The rod solve alone, on copies of the rods (the world's own stay untouched).
     let g = Vec3::new(0.0, -world.sim.gravity, 0.0);
     let mut rods: Vec<_> = world.trees.iter().map(|t| t.rods.clone()).collect();
@@ -130,7 +148,17 @@ fn measure(row: &Row, args: &BenchTableArgs) -> Result<Measured> {
         Kernel { name: "combustion (TC)", ms: median(&mut tc.clone()), bytes: tc_bytes },
         Kernel { name: "rod solve", ms: median(&mut rod_ms), bytes: rod_bytes },
     ];
-    Ok(Measured { row: *row, np, nv, nl, tf: median(&mut tf), tt: median(&mut tt), tc: median(&mut tc), kernels })
+    Ok(Measured {
+        row: *row,
+        np,
+        nv,
+        nl,
+        tf: median(&mut tf),
+        tt: median(&mut tt),
+        tc: median(&mut tc),
+        tf_stages,
+        kernels,
+    })
 }
 
 /// STREAM triad a = b + s·c over three f64 arrays of 8 M entries (192 MB, far beyond
@@ -194,6 +222,7 @@ pub fn run(args: &BenchTableArgs) -> Result<()> {
                     "tf_ms": m.tf, "tt_ms": m.tt, "tc_ms": m.tc,
                     "paper": {"tf_ms": m.row.paper[0], "tt_ms": m.row.paper[1], "tc_ms": m.row.paper[2]},
                     "kernels": kernels,
+                    "tf_stages_ms": TF_STAGES.iter().zip(m.tf_stages).map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
                 })
             })
             .collect();
@@ -218,6 +247,8 @@ pub fn run(args: &BenchTableArgs) -> Result<()> {
             println!("  {name:<6} {ours:>9.2} {paper:>9.1}");
         }
         println!("  {:<6} {:>9.2} {:>9.1}", "sum", m.tf + m.tt + m.tc, m.row.paper.iter().sum::<f64>());
+        let parts: Vec<String> = TF_STAGES.iter().zip(m.tf_stages).map(|(n, v)| format!("{n} {v:.2}")).collect();
+        println!("  TF parts (median ms): {}", parts.join(", "));
         for k in &m.kernels {
             let gbs = k.bytes / (k.ms * 1e-3).max(1e-12) / 1e9;
             println!(

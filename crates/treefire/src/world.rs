@@ -232,7 +232,10 @@ pub struct World {
 
 impl World {
     /// A world at rest.
-    pub fn new(sim: SimulationParams, trees: Vec<BurningTree>, fluid: FluidSolver) -> Self {
+    pub fn new(sim: SimulationParams, trees: Vec<BurningTree>, mut fluid: FluidSolver) -> Self {
+        // The splat of each tree's bark and leaves never allocates in a step.
+        let most = trees.iter().map(|t| t.element_centres.len().max(t.leaf_positions.len())).max().unwrap_or(0);
+        fluid.reserve_splat_points(most);
         let radiation = trees.iter().any(|t| t.params.radiant_fraction > 0.0).then(|| {
             let d = fluid.domain();
             FlameSources::new(d.origin, d.max())

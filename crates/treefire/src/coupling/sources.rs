@@ -8,18 +8,9 @@ use crate::fluid::FluidSolver;
 
 /// Splats `heat_w[i]·dt` joules and `smoke[i]·dt` smoke at `positions[i]`.
 /// Elements with nothing to give are skipped. Returns the joules that landed
-/// inside the domain.
+/// inside the domain. (In parallel, bit for bit the serial per-point splat:
+/// `FluidSolver::splat_sources`.)
 pub fn splat_sources(fluid: &mut FluidSolver, positions: &[Vec3], heat_w: &[f32], smoke: &[f32], dt: f32) -> f64 {
     debug_assert!(positions.len() == heat_w.len() && heat_w.len() == smoke.len());
-    let mut landed = 0.0f64;
-    for i in 0..positions.len() {
-        let (q, s) = (heat_w[i], smoke[i]);
-        if q > 0.0 && fluid.splat_heat(positions[i], q * dt) {
-            landed += (q * dt) as f64;
-        }
-        if s > 0.0 {
-            fluid.splat_smoke(positions[i], s * dt);
-        }
-    }
-    landed
+    fluid.splat_sources(positions, heat_w, smoke, dt)
 }

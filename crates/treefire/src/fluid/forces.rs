@@ -95,7 +95,7 @@ fn downsample_row(fine: &[f32], fd: Dims, up: usize, o: &mut [f32], j: usize, k:
 pub fn downsample(fine: &[f32], fd: Dims, up: usize, out: &mut [f32], d: Dims) {
     let w = 1.0 / (up * up * up) as f32;
     out[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        with_avx2(|| {
+        with_avx2!(|| {
             for j in 0..d.ny {
                 downsample_row(fine, fd, up, &mut slab[j * d.nx..(j + 1) * d.nx], j, k, w);
             }
@@ -110,7 +110,7 @@ pub fn downsample_pair(fine: [&[f32]; 2], fd: Dims, up: usize, out: [&mut [f32];
     let [oa, ob] = out;
     oa[..d.len()].par_chunks_mut(d.slab()).zip(ob[..d.len()].par_chunks_mut(d.slab())).enumerate().for_each(
         |(k, (sa, sb))| {
-            with_avx2(|| {
+            with_avx2!(|| {
                 for j in 0..d.ny {
                     downsample_row(fine[0], fd, up, &mut sa[j * d.nx..(j + 1) * d.nx], j, k, w);
                     downsample_row(fine[1], fd, up, &mut sb[j * d.nx..(j + 1) * d.nx], j, k, w);
@@ -203,12 +203,12 @@ pub fn add_forces(
                 .zip(e.alpha_t[..d.len()].par_chunks_mut(sl))
                 .enumerate()
                 .map(|(k, ((om, mag), at))| {
-                    with_avx2(|| curl_strain_slab(centred, d, k, dx, inv2h, om, mag, at, e.model, &|j| on(j, k)))
+                    with_avx2!(|| curl_strain_slab(centred, d, k, dx, inv2h, om, mag, at, e.model, &|j| on(j, k)))
                 })
                 .reduce(|| 0.0, f32::max),
             (true, None) => {
                 om.enumerate().for_each(|(k, (om, mag))| {
-                    with_avx2(|| vorticity_slab(centred, d, k, inv2h, om, mag, &|j| on(j, k)))
+                    with_avx2!(|| vorticity_slab(centred, d, k, inv2h, om, mag, &|j| on(j, k)))
                 });
                 0.0
             }
@@ -219,7 +219,7 @@ pub fn add_forces(
     let (omega, mag, ct, cs) = (&s.omega, &s.omega_mag, &s.coarse_t, &s.coarse_s);
     let [fx, fy, fz] = &mut s.force;
     fx.par_chunks_mut(sl).zip(fy.par_chunks_mut(sl)).zip(fz.par_chunks_mut(sl)).enumerate().for_each(
-        |(k, ((x, y), z))| with_avx2(|| force_slab(omega, mag, ct, cs, d, k, dx, inv2h, c, [x, y, z], &|j| on(j, k))),
+        |(k, ((x, y), z))| with_avx2!(|| force_slab(omega, mag, ct, cs, d, k, dx, inv2h, c, [x, y, z], &|j| on(j, k))),
     );
     face_update(vel, &s.force, d, dt, damping_factor(c.damping, dt), &on);
     eddy_max
@@ -471,7 +471,7 @@ fn face_update(
     let ud = Dims::new(nx + 1, d.ny, d.nz);
     let [fx, fy, fz] = force;
     vel.u.par_chunks_mut(ud.slab()).enumerate().for_each(|(k, slab)| {
-        with_avx2(|| {
+        with_avx2!(|| {
             for j in 0..d.ny {
                 if !on(j, k) {
                     continue;
@@ -504,7 +504,7 @@ fn face_update(
     };
     let (w_main, w_last) = vel.w.split_at_mut(d.nz * wd.slab());
     vel.v.par_chunks_mut(vd.slab()).zip(w_main.par_chunks_mut(wd.slab())).enumerate().for_each(|(k, (vs, ws))| {
-        with_avx2(|| {
+        with_avx2!(|| {
             for j in 0..=d.ny {
                 let (jl, jh) = (j.saturating_sub(1).min(d.ny - 1), j.min(d.ny - 1));
                 if !on(jl, k) && !on(jh, k) {
@@ -520,7 +520,7 @@ fn face_update(
             w_slab(k, ws);
         })
     });
-    with_avx2(|| w_slab(d.nz, &mut w_last[..wd.slab()]));
+    with_avx2!(|| w_slab(d.nz, &mut w_last[..wd.slab()]));
 }
 
 #[cfg(test)]

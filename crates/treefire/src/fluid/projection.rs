@@ -138,7 +138,7 @@ impl Projection {
         for _ in 0..iterations {
             let (src, b) = (&lev.x, &lev.b);
             self.tmp[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-                with_avx2(|| {
+                with_avx2!(|| {
                     for j in 0..d.ny {
                         let (lo, hi) = vt.span(d, j, k);
                         if lo == hi {

@@ -52,26 +52,50 @@ fn cpu_has_avx2() -> bool {
     false
 }
 
-/// Runs `f` (a row or slab loop of plain scalar code) compiled for AVX2 when
-/// [`simd_enabled`], else as is. The source is the same, and the compiler
-/// never contracts mul + add into FMA nor reorders float operations, so both
-/// give bit-identical results; AVX2 only widens the loops it vectorises from
-/// 4 to 8 lanes. `f` should be small and `#[inline(always)]`-friendly (a
-/// closure over one slab) so that it is inlined into the AVX2 function.
-#[inline(always)]
-pub(crate) fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if simd_enabled() {
-        // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
-        return unsafe { run_avx2(f) };
-    }
-    f()
+/// Runs the closure `$f` (a row or slab loop of plain scalar code) compiled
+/// for AVX2 when [`simd_enabled`], else as is: `with_avx2!(|| { … })`.
+///
+/// A macro, not a function: the closure expression is expanded twice, once
+/// into [`run_avx2`] and once for the baseline path, so each copy has a
+/// single call site and LLVM inlines it into its caller — the AVX2 copy into
+/// the `#[target_feature(enable = "avx2")]` function, where its loops are
+/// vectorised 8 wide. (A function taking the closure called it from both
+/// paths; LLVM then kept the closure body out of line, compiled for the
+/// baseline SSE2 target, and the AVX2 wrapper was only a jump to it: until
+/// session 6 none of these loops ran 8 wide; checked by disassembling the
+/// release binary, docs/benchmarks.md "AVX2 regions (session 6)". The
+/// closure and `run_avx2` must also share a codegen unit: the workspace
+/// builds `treefire` with one in release.)
+///
+/// The source is the same for both copies, and the compiler never contracts
+/// mul + add into FMA nor reorders float operations, so both give
+/// bit-identical results; AVX2 only widens the loops it vectorises from 4 to
+/// 8 lanes. Helpers the closure calls must be `#[inline(always)]` to be
+/// compiled for AVX2 with it.
+macro_rules! with_avx2 {
+    ($f:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        let r = if $crate::fluid::simd::simd_enabled() {
+            // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
+            unsafe { $crate::fluid::simd::run_avx2($f) }
+        } else {
+            ($f)()
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let r = ($f)();
+        r
+    }};
 }
+pub(crate) use with_avx2;
 
-/// [`with_avx2`]'s AVX2 body.
+/// [`with_avx2!`]'s AVX2 body.
+///
+/// # Safety
+/// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
+#[doc(hidden)]
+pub(crate) unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 

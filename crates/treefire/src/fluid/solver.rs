@@ -78,6 +78,9 @@ pub struct FluidSolver {
     /// Largest value of `eddy`.
     eddy_max: f32,
     timings: StageTimings,
+    /// Indices of the points with something to give, of the last
+    /// `splat_sources` (`splat`; reserved by [`Self::reserve_splat_points`]).
+    pub(super) splat_hot: Vec<u32>,
     /// Clock of the stage timings (`None`: wall clock).
     stage_clock: Option<fn() -> Duration>,
 }
@@ -138,6 +141,7 @@ impl FluidSolver {
             eddy: vec![0.0; d.len()],
             eddy_max: 0.0,
             timings: StageTimings::default(),
+            splat_hot: Vec::new(),
             stage_clock: None,
         })
     }

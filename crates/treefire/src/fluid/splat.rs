@@ -2,7 +2,7 @@
 //! (accumulated into source buffers consumed by the next step) and trilinear
 //! samples of temperature and velocity.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::grid::{split, Dims};
 use super::sample::sample_clamped;
@@ -20,12 +20,30 @@ pub fn heat_to_temperature(energy: f32, w: f32, v_cell: f32) -> f32 {
     energy * w / (AIR_DENSITY * AIR_CP * v_cell)
 }
 
+/// Whether `p` (relative to the origin, m) lies in the box of `d` cells of size `h`.
+#[inline(always)]
+fn inside(d: Dims, h: f32, p: Vec3) -> bool {
+    let size = Vec3::new(d.nx as f32, d.ny as f32, d.nz as f32) * h;
+    p.cmpge(Vec3::ZERO).all() && p.cmplt(size).all()
+}
+
+/// The eight splat corners of a point: cell indices, trilinear weights
+/// normalised over the corners inside the grid, and which corners those are
+/// (bit c of `valid`; the others have index 0 and weight 0 and are skipped).
+#[derive(Clone, Copy)]
+struct Corners {
+    idx: [usize; 8],
+    w: [f32; 8],
+    valid: u8,
+}
+
 /// Trilinear weights of `p` (relative to the origin, m) on cell-centred samples
 /// of spacing `h`; corners outside the grid are dropped and the rest
 /// renormalised so the weights sum to 1. None when `p` is outside the box.
-fn weights(d: Dims, h: f32, p: Vec3) -> Option<[(usize, f32); 8]> {
-    let size = Vec3::new(d.nx as f32, d.ny as f32, d.nz as f32) * h;
-    if !(p.cmpge(Vec3::ZERO).all() && p.cmplt(size).all()) {
+/// (Weights and the sum are kept in arrays so the eight divisions vectorise.)
+#[inline(always)]
+fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
+    if !inside(d, h, p) {
         return None;
     }
     let g = p / h - Vec3::splat(0.5);
@@ -33,26 +51,121 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<[(usize, f32); 8]> {
     let (by, ty) = split(g.y);
     let (bz, tz) = split(g.z);
     let n = [d.nx as isize, d.ny as isize, d.nz as isize];
-    let mut out = [(0usize, 0f32); 8];
+    let mut out = Corners { idx: [0; 8], w: [0.0; 8], valid: 0 };
     let mut sum = 0.0;
-    for (c, slot) in out.iter_mut().enumerate() {
+    for c in 0..8 {
         let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
         let (i, j, k) = (bx + dx, by + dy, bz + dz);
         let w = if dx == 1 { tx } else { 1.0 - tx }
             * if dy == 1 { ty } else { 1.0 - ty }
             * if dz == 1 { tz } else { 1.0 - tz };
         if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
-            *slot = (d.idx(i as usize, j as usize, k as usize), w);
+            out.idx[c] = d.idx(i as usize, j as usize, k as usize);
+            out.w[c] = w;
+            out.valid |= 1 << c;
             sum += w;
         }
     }
     if sum <= 0.0 {
         return None;
     }
-    for s in out.iter_mut() {
-        s.1 /= sum;
-    }
+    out.w = div8(out.w, 1.0, sum); // w·1 = w exactly
     Some(out)
+}
+
+/// `s·w[c] / k` for the eight weights, two SSE vectors at a time (the same
+/// IEEE operations per value as the scalar `s * w / k`; the divisions were
+/// most of a splat's cost).
+#[inline(always)]
+fn div8(w: [f32; 8], s: f32, k: f32) -> [f32; 8] {
+    let (a, b) = (Vec4::from_slice(&w[..4]), Vec4::from_slice(&w[4..]));
+    let (a, b) = ((a * s) / k, (b * s) / k);
+    let mut out = [0.0; 8];
+    a.write_to_slice(&mut out[..4]);
+    b.write_to_slice(&mut out[4..]);
+    out
+}
+
+/// Adds `val[c]` to the valid corners of `c` that fall in `run` (cells
+/// `lo..lo + run.len()`).
+#[inline(always)]
+fn scatter(run: &mut [f32], lo: usize, c: &Corners, val: &[f32; 8]) {
+    for (q, (&cell, &x)) in c.idx.iter().zip(val).enumerate() {
+        if c.valid & (1 << q) != 0 {
+            if let Some(o) = cell.checked_sub(lo).and_then(|o| run.get_mut(o)) {
+                *o += x;
+            }
+        }
+    }
+}
+
+/// Most z-slabs the parallel splat balances (larger grids split evenly).
+const SPLAT_MAX_SLABS: usize = 1024;
+
+/// Most runs of the parallel splat.
+const SPLAT_MAX_RUNS: usize = 16;
+
+/// What one half of the first pass of the parallel splat found: the hot
+/// points (count), the joules that land, the hot points per slab.
+struct Scan {
+    count: usize,
+    landed: f64,
+    hist: [u32; SPLAT_MAX_SLABS],
+}
+
+/// What one run of the parallel splat reads.
+struct SplatJob<'a> {
+    /// Indices of the points with heat or smoke to give, inside the box, in
+    /// order (the first list's before the second's).
+    hot: [&'a [u32]; 2],
+    positions: &'a [Vec3],
+    heat_w: &'a [f32],
+    smoke: &'a [f32],
+    dt: f32,
+    origin: Vec3,
+    d: Dims,
+    h: f32,
+    v: f32,
+}
+
+impl SplatJob<'_> {
+    /// Splits the slab runs `cuts` (slab boundaries) in two and runs both
+    /// halves side by side; one run splats into its slabs.
+    fn runs(&self, hs: &mut [f32], ss: &mut [f32], cuts: &[usize]) {
+        if cuts.len() > 2 {
+            let mid = cuts.len() / 2;
+            let at = (cuts[mid] - cuts[0]) * self.d.slab();
+            let (hl, hr) = hs.split_at_mut(at);
+            let (sl, sr) = ss.split_at_mut(at);
+            rayon::join(|| self.runs(hl, sl, &cuts[..=mid]), || self.runs(hr, sr, &cuts[mid..]));
+            return;
+        }
+        let (k0, k1) = (cuts[0], cuts[1]);
+        let lo = k0 * self.d.slab();
+        let heat_k = AIR_DENSITY * AIR_CP * self.v;
+        for &i in self.hot[0].iter().chain(self.hot[1]) {
+            let i = i as usize;
+            let (q, s) = (self.heat_w[i], self.smoke[i]);
+            let p = self.positions[i] - self.origin;
+            // Corners lie in slabs floor(g.z) and the one above (g.z =
+            // p.z/h − ½); a point whose slabs miss the run adds nothing here
+            // (tested with a cell of margin).
+            let gz = p.z / self.h - 0.5;
+            if !(gz + 2.0 >= k0 as f32 && gz < k1 as f32 + 1.0) {
+                continue;
+            }
+            let Some(c) = weights(self.d, self.h, p) else { continue };
+            if q > 0.0 {
+                let e = q * self.dt;
+                // heat_to_temperature per corner (same operations).
+                scatter(hs, lo, &c, &div8(c.w, e, heat_k));
+            }
+            if s > 0.0 {
+                let a = s * self.dt;
+                scatter(ss, lo, &c, &div8(c.w, a, self.v));
+            }
+        }
+    }
 }
 
 impl FluidSolver {
@@ -63,10 +176,9 @@ impl FluidSolver {
     pub fn splat_heat(&mut self, position: Vec3, energy_j: f32) -> bool {
         let (d, h, v) = (self.domain.scalar_dims(), self.domain.scalar_dx(), self.domain.scalar_cell_volume());
         match weights(d, h, position - self.domain.origin) {
-            Some(ws) => {
-                for (q, w) in ws {
-                    self.heat_src[q] += heat_to_temperature(energy_j, w, v);
-                }
+            Some(c) => {
+                // heat_to_temperature per corner: E·w/(ρ c_p V).
+                scatter(&mut self.heat_src, 0, &c, &div8(c.w, energy_j, AIR_DENSITY * AIR_CP * v));
                 true
             }
             None => false,
@@ -78,13 +190,113 @@ impl FluidSolver {
     pub fn splat_smoke(&mut self, position: Vec3, amount: f32) -> bool {
         let (d, h, v) = (self.domain.scalar_dims(), self.domain.scalar_dx(), self.domain.scalar_cell_volume());
         match weights(d, h, position - self.domain.origin) {
-            Some(ws) => {
-                for (q, w) in ws {
-                    self.smoke_src[q] += amount * w / v;
-                }
+            Some(c) => {
+                scatter(&mut self.smoke_src, 0, &c, &div8(c.w, amount, v));
                 true
             }
             None => false,
+        }
+    }
+
+    /// Splats `heat_w[i]·dt` joules (where `heat_w[i]` > 0) and
+    /// `smoke[i]·dt` smoke (where `smoke[i]` > 0) at `positions[i]`, the same
+    /// as [`Self::splat_heat`] and [`Self::splat_smoke`] called per point in
+    /// order, bit for bit, but in parallel: the source buffers are split into
+    /// one run of z-slabs per thread, and each thread walks every point and
+    /// adds only the corners in its run, so each cell still receives its
+    /// contributions in point order. Returns the joules that landed inside
+    /// the domain (as f64, summed over each half of the points in order and
+    /// then added: the per-point sum to round-off, ≈ 1e-16 relative).
+    ///
+    /// The positions of a burning tree are spread over the box, and each
+    /// splat touches four cache lines of two 8 MB (128³) buffers: the serial
+    /// scatter was bound by the latency of those misses (≈ 2 ms per frame for
+    /// the Fig. 1 tree of [P17] Table 1), which two threads overlap.
+    pub fn splat_sources(&mut self, positions: &[Vec3], heat_w: &[f32], smoke: &[f32], dt: f32) -> f64 {
+        // (u32 indices: 4 G points would need 48 GB of positions alone.)
+        let n = positions.len().min(heat_w.len()).min(smoke.len()).min(u32::MAX as usize);
+        let (d, h, v) = (self.domain.scalar_dims(), self.domain.scalar_dx(), self.domain.scalar_cell_volume());
+        let origin = self.domain.origin;
+        // A first pass, over the two halves of the points side by side: the
+        // points with something to give, inside the box (`splat_hot`, each
+        // half's in its half of the buffer, in order, so the runs skip the
+        // others without a branch each), the joules that land, and the
+        // points per slab, so the runs get equal shares of the work (the
+        // burning part of a tree is often off the middle of the box).
+        if self.splat_hot.len() < n {
+            self.splat_hot.resize(n, 0); // only when more points than reserved
+        }
+        let half = n.div_ceil(2);
+        let (hot_a, hot_b) = self.splat_hot[..n].split_at_mut(half);
+        let scan = |first: usize, out: &mut [u32]| {
+            let mut sc = Scan { count: 0, landed: 0.0, hist: [0; SPLAT_MAX_SLABS] };
+            for i in first..first + out.len() {
+                let (q, s) = (heat_w[i], smoke[i]);
+                let p = positions[i] - origin;
+                if !((q > 0.0 || s > 0.0) && inside(d, h, p)) {
+                    continue;
+                }
+                if q > 0.0 {
+                    sc.landed += (q * dt) as f64;
+                }
+                let k = ((p.z / h) as usize).min(d.nz - 1);
+                if k < SPLAT_MAX_SLABS {
+                    sc.hist[k] += 1;
+                }
+                out[sc.count] = i as u32;
+                sc.count += 1;
+            }
+            sc
+        };
+        let (sa, sb) = rayon::join(|| scan(0, hot_a), || scan(half, hot_b));
+        let (landed, hot) = (sa.landed + sb.landed, sa.count + sb.count);
+        let mut hist = sa.hist;
+        for (a, b) in hist.iter_mut().zip(&sb.hist) {
+            *a += b;
+        }
+        let job = SplatJob {
+            hot: [&self.splat_hot[..sa.count], &self.splat_hot[half..half + sb.count]],
+            positions: &positions[..n],
+            heat_w: &heat_w[..n],
+            smoke: &smoke[..n],
+            dt,
+            origin,
+            d,
+            h,
+            v,
+        };
+        let runs = rayon::current_num_threads().clamp(1, SPLAT_MAX_RUNS).min(d.nz);
+        let mut cuts = [0usize; SPLAT_MAX_RUNS + 1];
+        if d.nz <= SPLAT_MAX_SLABS && hot > 0 {
+            let hot = hot as u64;
+            // Cut r after the slab where the running count reaches r/runs of the points.
+            let (mut acc, mut r) = (0u64, 1);
+            for (k, &c) in hist[..d.nz].iter().enumerate() {
+                acc += c as u64;
+                while r < runs && acc * runs as u64 >= hot * r as u64 {
+                    cuts[r] = (k + 1).max(cuts[r - 1]);
+                    r += 1;
+                }
+            }
+            for c in &mut cuts[r..runs] {
+                *c = d.nz;
+            }
+        } else {
+            for (r, c) in cuts[..runs].iter_mut().enumerate() {
+                *c = r * d.nz / runs;
+            }
+        }
+        cuts[runs] = d.nz;
+        job.runs(&mut self.heat_src[..d.len()], &mut self.smoke_src[..d.len()], &cuts[..=runs]);
+        landed
+    }
+
+    /// Reserves [`Self::splat_sources`]'s scratch for batches of up to `n`
+    /// points, so that splatting them never allocates (`World::new` reserves
+    /// for its trees).
+    pub fn reserve_splat_points(&mut self, n: usize) {
+        if self.splat_hot.len() < n {
+            self.splat_hot.resize(n, 0);
         }
     }
 
@@ -129,6 +341,12 @@ impl FluidSolver {
     pub fn thermal_energy(&self) -> f64 {
         let v = self.domain.scalar_cell_volume() as f64;
         self.temp.iter().map(|&t| t as f64).sum::<f64>() * v * (AIR_DENSITY * AIR_CP) as f64
+    }
+
+    /// The splatted heat (K per scalar cell) and smoke (per cell) waiting
+    /// for the next step, on the scalar grid (x fastest).
+    pub fn pending_sources(&self) -> (&[f32], &[f32]) {
+        (&self.heat_src, &self.smoke_src)
     }
 
     /// Thermal energy waiting in the heat source buffer, J.

@@ -103,7 +103,7 @@ pub fn scalar_pass(
     match heat_src {
         Some(src) => t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, (out, src))| {
-                with_avx2(|| {
+                with_avx2!(|| {
                     for j in 0..d.ny {
                         let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
                         if !on(j, k) {
@@ -127,7 +127,7 @@ pub fn scalar_pass(
             },
         ),
         None => t_out[..d.len()].par_chunks_mut(slab).enumerate().for_each(|(k, out)| {
-            with_avx2(|| {
+            with_avx2!(|| {
                 for j in 0..d.ny {
                     let o = &mut out[j * d.nx..(j + 1) * d.nx];
                     if !on(j, k) {
@@ -145,7 +145,7 @@ pub fn scalar_pass(
         let flush = |v: f32| if v >= FLUSH_SMOKE { v } else { 0.0 };
         s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, ((o, i), s))| {
-                with_avx2(|| {
+                with_avx2!(|| {
                     for j in 0..d.ny {
                         let r = j * d.nx..(j + 1) * d.nx;
                         let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);

@@ -150,7 +150,7 @@ pub fn eddy_diffusivity(centred: &[Vec3A], d: Dims, dx: f32, m: EddyModel, out: 
         .par_chunks_mut(d.slab())
         .enumerate()
         .map(|(k, o)| {
-            with_avx2(|| {
+            with_avx2!(|| {
                 let mut top = 0.0f32;
                 let nx = d.nx;
                 for j in 0..d.ny {
@@ -265,7 +265,7 @@ pub fn eddy_scalar_pass(
         .zip(heat_src[..d.len()].par_chunks_mut(slab).zip(smoke_src[..d.len()].par_chunks_mut(slab)))
         .enumerate()
         .for_each(|(k, ((to, so), (hs, ss)))| {
-            with_avx2(|| {
+            with_avx2!(|| {
                 // Per-cell r (molecular + eddy for T, eddy for S) of the
                 // coarse rows the fine rows use, expanded to fine rows and
                 // cached: consecutive fine rows share most of their coarse
@@ -453,7 +453,7 @@ pub fn eddy_viscosity_step(
         };
         let (u, out) = (src.component(axis), dst.component_mut(axis));
         out[..fd.len()].par_chunks_mut(fd.slab()).enumerate().for_each(|(kk, o)| {
-            with_avx2(|| {
+            with_avx2!(|| {
                 let mut rf = [0.0f32; MAX_ROW + 1];
                 for j in 0..fd.ny {
                     // r of each face of the row, from the two cells beside it along `axis`.

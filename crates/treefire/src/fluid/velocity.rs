@@ -77,7 +77,7 @@ fn face_rows(vel: &MacVelocity, d: Dims, j: usize, k: usize) -> [&[f32]; 5] {
 /// `Vec3A` per cell (the sampling buffer shared by all advection passes).
 pub fn centre_velocity(vel: &MacVelocity, d: Dims, out: &mut [glam::Vec3A]) {
     out.par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        super::simd::with_avx2(|| {
+        super::simd::with_avx2!(|| {
             for j in 0..d.ny {
                 let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
                 let row = &mut slab[j * d.nx..(j + 1) * d.nx];
