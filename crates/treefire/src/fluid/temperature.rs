@@ -55,6 +55,42 @@ pub fn radiative_cooling(excess: f32, gamma_dt: f32, inv_t_ref: f32) -> f32 {
     }
 }
 
+/// [`radiative_cooling`] (where `cool`) and the flush of |ΔT| below
+/// [`FLUSH_KELVIN`] over a row, in place, with the same values as the
+/// per-cell `if cool && v != 0 { radiative_cooling(v) }` and flush: groups
+/// of eight cells whose 1 + 3γ|θ|³dt all round to 1 (every excess under
+/// ≈ 40 K at the default γ; most of a fire's cells) keep their values, a
+/// test that vectorises; only the other groups take the per-cell cube
+/// roots.
+#[inline(always)]
+pub(super) fn cool_and_flush_row(row: &mut [f32], cool: bool, gamma_dt: f32, inv_t_ref: f32) {
+    let flush = |v: f32| if v.abs() < FLUSH_KELVIN { 0.0 } else { v };
+    if cool {
+        let mut groups = row.chunks_exact_mut(8);
+        for g in &mut groups {
+            let mut hot = false;
+            for &v in g.iter() {
+                // The y of `radiative_cooling`, same operations.
+                let th = (v * inv_t_ref).abs();
+                hot |= 1.0 + 3.0 * gamma_dt * th * th * th != 1.0;
+            }
+            if hot {
+                for v in g.iter_mut() {
+                    if *v != 0.0 {
+                        *v = radiative_cooling(*v, gamma_dt, inv_t_ref);
+                    }
+                }
+            }
+        }
+        for v in groups.into_remainder() {
+            if *v != 0.0 {
+                *v = radiative_cooling(*v, gamma_dt, inv_t_ref);
+            }
+        }
+    }
+    row.iter_mut().for_each(|v| *v = flush(*v));
+}
+
 /// Coefficients of one [`scalar_pass`].
 #[derive(Debug, Clone, Copy)]
 pub struct ScalarPass {
@@ -89,17 +125,11 @@ pub fn scalar_pass(
     // Diffusion alone in the stencil loop (branch-free, vectorises); cooling,
     // the flush and the heat source in a second sweep over the row.
     let op = |s: f32, centre: f32, _b: f32| centre + c.r * (s - 6.0 * centre);
-    let finish = |v: f32| {
-        let v = if c.gamma_dt > 0.0 && v != 0.0 { radiative_cooling(v, c.gamma_dt, c.inv_t_ref) } else { v };
-        // Flush |ΔT| below 1 µK to exactly 0 (ambient): keeps the quiet region
-        // of the fused advection exact-zero (diffusion would otherwise leave
-        // a halo of denormals) — far below anything observable.
-        if v.abs() < FLUSH_KELVIN {
-            0.0
-        } else {
-            v
-        }
-    };
+    // Cooling, then the flush of |ΔT| below 1 µK to exactly 0 (ambient):
+    // keeps the quiet region of the fused advection exact-zero (diffusion
+    // would otherwise leave a halo of denormals) — far below anything
+    // observable.
+    let finish = |o: &mut [f32]| cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
     match heat_src {
         Some(src) => t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, (out, src))| {
@@ -118,8 +148,9 @@ pub fn scalar_pass(
                             continue;
                         }
                         row_apply(o, rows(t_in, d, j, k, zero), zero, op);
+                        finish(o);
                         for (o, s) in o.iter_mut().zip(s.iter_mut()) {
-                            *o = finish(*o) + *s;
+                            *o += *s;
                             *s = 0.0;
                         }
                     }
@@ -135,7 +166,7 @@ pub fn scalar_pass(
                         continue;
                     }
                     row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                    o.iter_mut().for_each(|v| *v = finish(*v));
+                    finish(o);
                 }
             })
         }),
@@ -222,6 +253,52 @@ mod tests {
             let (a, b) = (radiative_cooling(e, 2.4e-4, 1e-3), plain(e, 2.4e-4, 1e-3));
             assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{e}: {a} vs {b}");
         }
+    }
+
+    #[test]
+    fn grouped_cooling_matches_the_per_cell_cooling_bit_for_bit() {
+        // Rows of mostly cool cells with a few hot ones, zeros, −0.0, tiny
+        // values, NaN and infinities, lengths that leave a remainder.
+        // The loop the grouped version replaced (`cool` = γ·dt > 0).
+        let per_cell = |v: f32, g: f32, inv: f32| {
+            let x = if g > 0.0 && v != 0.0 { radiative_cooling(v, g, inv) } else { v };
+            if x.abs() < FLUSH_KELVIN {
+                0.0
+            } else {
+                x
+            }
+        };
+        let specials = [0.0, -0.0, 1e-7, -3e-7, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 900.0, -700.0];
+        let mut seed = 12345u32;
+        let mut hot_groups = 0;
+        for len in [0, 1, 7, 8, 9, 64, 133] {
+            for trial in 0..40 {
+                let row: Vec<f32> = (0..len)
+                    .map(|i| {
+                        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                        let u = (seed >> 8) as f32 / (1u32 << 24) as f32;
+                        match (i + trial) % 23 {
+                            0 => specials[(seed as usize >> 3) % specials.len()],
+                            1 => 40.0 + 2000.0 * u,
+                            _ => 60.0 * u - 10.0,
+                        }
+                    })
+                    .collect();
+                for (g, inv) in [(0.008 * 0.03, 1e-3), (0.5, 1e-3), (0.0, 1e-3)] {
+                    let mut grouped = row.clone();
+                    cool_and_flush_row(&mut grouped, g > 0.0, g, inv);
+                    for (i, (&a, &v)) in grouped.iter().zip(&row).enumerate() {
+                        let b = per_cell(v, g, inv);
+                        assert!(
+                            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                            "len {len} cell {i}: {v} → {a} vs {b}"
+                        );
+                    }
+                    hot_groups += grouped.iter().zip(&row).filter(|(a, b)| a != b && b.is_finite()).count();
+                }
+            }
+        }
+        assert!(hot_groups > 100, "cells were cooled: {hot_groups}");
     }
 
     #[test]

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::grid::Dims;
 use super::simd::with_avx2;
-use super::temperature::{all_zero_bits, radiative_cooling, FLUSH_KELVIN, FLUSH_SMOKE, MAX_DIFFUSION_NUMBER};
+use super::temperature::{all_zero_bits, cool_and_flush_row, FLUSH_SMOKE, MAX_DIFFUSION_NUMBER};
 use super::velocity::MacVelocity;
 
 /// Upper limit of `fire.eddy_substeps`.
@@ -310,11 +310,7 @@ pub fn eddy_scalar_pass(
                     diffuse_row(to, tr, rt, nx);
                     let sr = rows_zero(s_in, d, j, k, zero);
                     diffuse_row(so, sr, rt, nx);
-                    let cool = c.last && c.gamma_dt > 0.0;
-                    for v in to.iter_mut() {
-                        let x = if cool && *v != 0.0 { radiative_cooling(*v, c.gamma_dt, c.inv_t_ref) } else { *v };
-                        *v = if x.abs() < FLUSH_KELVIN { 0.0 } else { x };
-                    }
+                    cool_and_flush_row(to, c.last && c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
                     if c.last {
                         // An all-+0.0 source row adds nothing (the flushed ΔT
                         // has no −0.0) and needs no zeroing: skipped.
@@ -396,13 +392,20 @@ fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize) {
     let (c, ym, yp, zm, zp) = (&p[0][..n], &p[1][..n], &p[2][..n], &p[3][..n], &p[4][..n]);
     let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], &r[1][..n], &r[2][..n], &r[3][..n], &r[4][..n]);
     let out = &mut out[..n];
-    let side = |i: usize| {
+    // The y and z terms of an end cell (a fn, not a closure, so that it
+    // inlines into the AVX2 copy of the caller: called twice, a closure
+    // stayed out of line).
+    #[inline(always)]
+    fn side(p: [&[f32]; 5], r: [&[f32]; 5], i: usize) -> f32 {
+        let [c, ym, yp, zm, zp] = p;
+        let [rc, rym, ryp, rzm, rzp] = r;
         let ci = c[i];
         0.5 * ((rc[i] + rym[i]) * (ym[i] - ci)
             + (rc[i] + ryp[i]) * (yp[i] - ci)
             + (rc[i] + rzm[i]) * (zm[i] - ci)
             + (rc[i] + rzp[i]) * (zp[i] - ci))
-    };
+    }
+    let side = |i: usize| side(p, r, i);
     // Ends: the outside neighbour is the zero ghost across a face of r_i.
     out[0] = c[0] + side(0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
     out[n - 1] = c[n - 1] + side(n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
