@@ -37,7 +37,7 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, corners2_zmask, lerp8a, min_max8, Stencil};
-use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, LANES};
+use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, with_avx2, LANES};
 use super::trace::{axis_lerp, blend_row, blend_row_soa, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -654,17 +654,19 @@ fn fused_pair(
         .zip(rings.par_iter_mut())
         .enumerate()
         .for_each(|(c, ((ao, bo), ring))| {
-            let (k0, k1) = (c * m, ((c + 1) * m).min(d.nz));
-            let mut next = (k0 as isize + zlo).max(0) as usize;
-            for k in k0..k1 {
-                let top = ((k as isize + zhi) as usize).min(d.nz - 1);
-                while next <= top {
-                    ring_pass1(cx, ring, next, r);
-                    next += 1;
+            with_avx2!(|| {
+                let (k0, k1) = (c * m, ((c + 1) * m).min(d.nz));
+                let mut next = (k0 as isize + zlo).max(0) as usize;
+                for k in k0..k1 {
+                    let top = ((k as isize + zhi) as usize).min(d.nz - 1);
+                    while next <= top {
+                        ring_pass1(cx, ring, next, r);
+                        next += 1;
+                    }
+                    let o = (k - k0) * sl..(k - k0 + 1) * sl;
+                    ring_pass2(cx, ring, k, r - 1, &mut ao[o.clone()], &mut bo[o]);
                 }
-                let o = (k - k0) * sl..(k - k0 + 1) * sl;
-                ring_pass2(cx, ring, k, r - 1, &mut ao[o.clone()], &mut bo[o]);
-            }
+            })
         });
 }
 
@@ -672,6 +674,7 @@ fn fused_pair(
 /// active segments, 0 in φ̂ elsewhere (only where the slot may hold non-zero
 /// values); slot 0 is then copied to slot r.
 #[allow(clippy::needless_range_loop)] // j indexes rows of four arrays and the flags
+#[inline(always)] // into both copies of `fused_pair`'s AVX2 region
 fn ring_pass1(cx: &PairCtx, ring: &mut Ring, k: usize, r: usize) {
     let d = cx.lay.dims;
     let (sl, nx, slot) = (d.slab(), d.nx, k & (r - 1));
@@ -763,6 +766,7 @@ fn ring_corners(st: &Stencil, ra: &[f32], rb: &[f32], g: Vec3A, zmask: usize) ->
 }
 
 /// Pass 2 of slab k (ring slot `k & zmask`) into the output slabs `ao`, `bo`.
+#[inline(always)] // into both copies of `fused_pair`'s AVX2 region
 fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f32], bo: &mut [f32]) {
     let d = cx.lay.dims;
     let (sl, nx) = (d.slab(), d.nx);
@@ -960,48 +964,52 @@ fn advect_faces<const A: usize>(
     let st = Stencil::new(d);
     let (bounds, hat) = (&mut bounds[..n], &mut hat[..n]);
     bounds.par_chunks_mut(sl).zip(hat.par_chunks_mut(sl)).enumerate().for_each(|(k, (bs, hs))| {
-        let mut g = [[0.0f32; CHUNK]; 3];
-        for j in 0..d.ny {
-            let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
-            let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
-            hs[..s0].fill(0.0);
-            hs[s1..].fill(0.0);
-            if s0 == s1 {
-                continue;
+        with_avx2!(|| {
+            let mut g = [[0.0f32; CHUNK]; 3];
+            for j in 0..d.ny {
+                let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
+                let (bs, hs) = (&mut bs[j * d.nx..(j + 1) * d.nx], &mut hs[j * d.nx..(j + 1) * d.nx]);
+                hs[..s0].fill(0.0);
+                hs[s1..].fill(0.0);
+                if s0 == s1 {
+                    continue;
+                }
+                let (lo, hi) = face_rows::<A>(td, j, k);
+                let (lo, hi) = (&back[lo..lo + td.nx], &back[hi..hi + td.nx]);
+                for i0 in (s0..s1).step_by(CHUNK) {
+                    let m = CHUNK.min(s1 - i0);
+                    face_points::<A>(lo, hi, i0, j, k, -1.0, &mut g, m);
+                    let r = i0..i0 + m;
+                    hat_row(&st, a, &g[0][..m], &g[1][..m], &g[2][..m], &mut hs[r.clone()], &mut bs[r]);
+                }
             }
-            let (lo, hi) = face_rows::<A>(td, j, k);
-            let (lo, hi) = (&back[lo..lo + td.nx], &back[hi..hi + td.nx]);
-            for i0 in (s0..s1).step_by(CHUNK) {
-                let m = CHUNK.min(s1 - i0);
-                face_points::<A>(lo, hi, i0, j, k, -1.0, &mut g, m);
-                let r = i0..i0 + m;
-                hat_row(&st, a, &g[0][..m], &g[1][..m], &g[2][..m], &mut hs[r.clone()], &mut bs[r]);
-            }
-        }
+        })
     });
     let (bounds, hat) = (&*bounds, &*hat);
     a_out[..n].par_chunks_mut(sl).enumerate().for_each(|(k, out)| {
-        let mut g = [[0.0f32; CHUNK]; 3];
-        for j in 0..d.ny {
-            let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
-            let out = &mut out[j * d.nx..(j + 1) * d.nx];
-            out[..s0].fill(0.0);
-            out[s1..].fill(0.0);
-            if s0 == s1 {
-                continue;
+        with_avx2!(|| {
+            let mut g = [[0.0f32; CHUNK]; 3];
+            for j in 0..d.ny {
+                let (s0, s1) = face_span::<A>(td, vt, j, k, d.nx);
+                let out = &mut out[j * d.nx..(j + 1) * d.nx];
+                out[..s0].fill(0.0);
+                out[s1..].fill(0.0);
+                if s0 == s1 {
+                    continue;
+                }
+                let (lo, hi) = face_rows::<A>(td, j, k);
+                let (lo, hi) = (&fwd[lo..lo + td.nx], &fwd[hi..hi + td.nx]);
+                let r0 = k * sl + j * d.nx;
+                let (a, hr, br) = (&a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
+                for i0 in (s0..s1).step_by(CHUNK) {
+                    let m = CHUNK.min(s1 - i0);
+                    face_points::<A>(lo, hi, i0, j, k, 1.0, &mut g, m);
+                    let r = i0..i0 + m;
+                    let (gx, gy, gz) = (&g[0][..m], &g[1][..m], &g[2][..m]);
+                    correct_row(&st, hat, gx, gy, gz, &a[r.clone()], &hr[r.clone()], &br[r.clone()], &mut out[r]);
+                }
             }
-            let (lo, hi) = face_rows::<A>(td, j, k);
-            let (lo, hi) = (&fwd[lo..lo + td.nx], &fwd[hi..hi + td.nx]);
-            let r0 = k * sl + j * d.nx;
-            let (a, hr, br) = (&a[r0..r0 + d.nx], &hat[r0..r0 + d.nx], &bounds[r0..r0 + d.nx]);
-            for i0 in (s0..s1).step_by(CHUNK) {
-                let m = CHUNK.min(s1 - i0);
-                face_points::<A>(lo, hi, i0, j, k, 1.0, &mut g, m);
-                let r = i0..i0 + m;
-                let (gx, gy, gz) = (&g[0][..m], &g[1][..m], &g[2][..m]);
-                correct_row(&st, hat, gx, gy, gz, &a[r.clone()], &hr[r.clone()], &br[r.clone()], &mut out[r]);
-            }
-        }
+        })
     });
 }
 
