@@ -55,11 +55,12 @@ fn cpu_has_avx2() -> bool {
 /// Runs the closure `$f` (a row or slab loop of plain scalar code) compiled
 /// for AVX2 when [`simd_enabled`], else as is: `with_avx2!(|| { … })`.
 ///
-/// A macro, not a function: the closure expression is expanded twice, once
-/// into [`run_avx2`] and once for the baseline path, so each copy has a
-/// single call site and LLVM inlines it into its caller — the AVX2 copy into
-/// the `#[target_feature(enable = "avx2")]` function, where its loops are
-/// vectorised 8 wide. (A function taking the closure called it from both
+/// A macro, not a function: the closure is expanded twice, once into
+/// [`run_avx2`] as an `#[inline(always)]` closure and once for the baseline
+/// path, so the AVX2 copy is always inlined into the
+/// `#[target_feature(enable = "avx2")]` function, where its loops are
+/// vectorised 8 wide (without the attribute LLVM kept large bodies — the
+/// 21 KB fused T/S chunk loop — out of line, compiled for SSE2). (A function taking the closure called it from both
 /// paths; LLVM then kept the closure body out of line, compiled for the
 /// baseline SSE2 target, and the AVX2 wrapper was only a jump to it: until
 /// session 6 none of these loops ran 8 wide; checked by disassembling the
@@ -73,16 +74,21 @@ fn cpu_has_avx2() -> bool {
 /// 8 lanes. Helpers the closure calls must be `#[inline(always)]` to be
 /// compiled for AVX2 with it.
 macro_rules! with_avx2 {
-    ($f:expr) => {{
+    (|| $body:expr) => {{
         #[cfg(target_arch = "x86_64")]
         let r = if $crate::fluid::simd::simd_enabled() {
             // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
-            unsafe { $crate::fluid::simd::run_avx2($f) }
+            unsafe {
+                $crate::fluid::simd::run_avx2(
+                    #[inline(always)]
+                    || $body,
+                )
+            }
         } else {
-            ($f)()
+            (|| $body)()
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let r = ($f)();
+        let r = (|| $body)();
         r
     }};
 }
