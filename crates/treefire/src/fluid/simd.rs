@@ -75,7 +75,9 @@ fn cpu_has_avx2() -> bool {
 /// compiled for AVX2 with it.
 macro_rules! with_avx2 {
     (|| $body:expr) => {{
+        // The baseline copy stays a closure: `return` in the body returns from it.
         #[cfg(target_arch = "x86_64")]
+        #[allow(clippy::redundant_closure_call)]
         let r = if $crate::fluid::simd::simd_enabled() {
             // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
             unsafe {
@@ -88,6 +90,7 @@ macro_rules! with_avx2 {
             (|| $body)()
         };
         #[cfg(not(target_arch = "x86_64"))]
+        #[allow(clippy::redundant_closure_call)]
         let r = (|| $body)();
         r
     }};
