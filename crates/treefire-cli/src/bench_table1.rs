@@ -217,12 +217,14 @@ pub fn run(args: &BenchTableArgs) -> Result<()> {
                         serde_json::json!({"name": k.name, "ms": k.ms, "bytes": k.bytes, "gbs": gbs, "of_stream": gbs / stream})
                     })
                     .collect();
+                let stages: serde_json::Map<_, _> =
+                    TF_STAGES.iter().zip(m.tf_stages).map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect();
                 serde_json::json!({
                     "figure": m.row.figure, "np": m.np, "nv": m.nv, "nl": m.nl,
                     "tf_ms": m.tf, "tt_ms": m.tt, "tc_ms": m.tc,
                     "paper": {"tf_ms": m.row.paper[0], "tt_ms": m.row.paper[1], "tc_ms": m.row.paper[2]},
                     "kernels": kernels,
-                    "tf_stages_ms": TF_STAGES.iter().zip(m.tf_stages).map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+                    "tf_stages_ms": stages,
                 })
             })
             .collect();

@@ -45,13 +45,64 @@ fn samplers_read_ambient_and_zero_outside() {
     assert!((amount - 0.5).abs() < 0.01 * 0.5, "smoke {amount}");
 }
 
-/// The parallel `splat_sources` against per-point `splat_heat` /
-/// `splat_smoke` calls in order: the same bits in both source buffers for
-/// any thread count (runs of slabs split differently), with points that
-/// share cells, straddle the run seams, sit on or outside the walls, are
-/// NaN, or have nothing to give (and the landed joules to round-off).
-#[test]
-fn parallel_splat_matches_the_serial_splat_bit_for_bit() {
+/// A box of velocity resolution `n` and `size`, centred on x and z at 0, from y = 0.
+fn solver_box(n: u32, size: Vec3) -> FluidSolver {
+    let p = FluidParams { velocity_resolution: n, ..Default::default() };
+    let d = FluidDomain::explicit(Vec3::new(-0.5 * size.x, 0.0, -0.5 * size.z), size, &p).unwrap();
+    FluidSolver::new(d, &p, &SimulationParams::default(), vec![]).unwrap()
+}
+
+/// Splats the points with `splat_sources` on `threads` threads (twice: the
+/// whole batch, then its first 100 points, as sources accumulate) and with
+/// per-point `splat_heat` / `splat_smoke` calls in order, and asserts the
+/// same bits in both source buffers and the same landed joules to round-off.
+/// Returns how many heat cells the serial splat reached.
+fn assert_parallel_matches_serial(
+    make: impl Fn() -> FluidSolver,
+    pts: &[Vec3],
+    heat: &[f32],
+    smoke: &[f32],
+    threads: &[usize],
+) -> usize {
+    let dt = 0.03;
+    let serial_splat = |s: &mut FluidSolver, m: usize| {
+        let mut landed = 0.0f64;
+        for i in 0..m {
+            if heat[i] > 0.0 && s.splat_heat(pts[i], heat[i] * dt) {
+                landed += (heat[i] * dt) as f64;
+            }
+            if smoke[i] > 0.0 {
+                s.splat_smoke(pts[i], smoke[i] * dt);
+            }
+        }
+        landed
+    };
+    let mut serial = make();
+    let landed_serial = serial_splat(&mut serial, pts.len());
+    let first = pts.len().min(100);
+    let mut reference = serial.clone();
+    let landed_again = serial_splat(&mut reference, first);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for &t in threads {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap();
+        let mut par = make();
+        let landed = pool.install(|| par.splat_sources(pts, heat, smoke, dt));
+        let again = pool.install(|| par.splat_sources(&pts[..first], &heat[..first], &smoke[..first], dt));
+        // Landed joules: summed per half of the points, so equal to round-off.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(landed, landed_serial), "{t} threads: landed {landed} vs {landed_serial} J");
+        assert!(close(again, landed_again), "{t} threads: second batch landed {again} vs {landed_again} J");
+        let ((ph, ps), (rh, rs)) = (par.pending_sources(), reference.pending_sources());
+        assert!(bits(ph) == bits(rh), "{t} threads: heat sources differ");
+        assert!(bits(ps) == bits(rs), "{t} threads: smoke sources differ");
+    }
+    serial.pending_sources().0.iter().filter(|&&v| v != 0.0).count()
+}
+
+/// Points of a tree-like batch: clusters, anywhere in (and a little beyond)
+/// a 2 m box, on its walls, a few NaN; heat and smoke with zeros and
+/// negative values among them.
+fn batch(n: usize, flat: f32) -> (Vec<Vec3>, Vec<f32>, Vec<f32>) {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut rnd = || {
         seed ^= seed << 13;
@@ -59,7 +110,6 @@ fn parallel_splat_matches_the_serial_splat_bit_for_bit() {
         seed ^= seed << 17;
         (seed >> 40) as f32 / (1u64 << 24) as f32
     };
-    let n = 4000;
     let mut pts = Vec::with_capacity(n);
     let (mut heat, mut smoke) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for i in 0..n {
@@ -72,6 +122,7 @@ fn parallel_splat_matches_the_serial_splat_bit_for_bit() {
             3 => Vec3::new(-1.0, 2.0 * rnd(), if rnd() < 0.5 { -1.0 } else { 0.999_99 }),
             _ => Vec3::new(2.0 * rnd() - 1.0, 2.0 * rnd(), 2.0 * rnd() - 1.0),
         };
+        let p = Vec3::new(p.x, p.y, p.z * flat);
         pts.push(if i % 97 == 0 { Vec3::new(f32::NAN, 1.0, 0.0) } else { p });
         heat.push(if i % 7 == 0 {
             0.0
@@ -82,43 +133,34 @@ fn parallel_splat_matches_the_serial_splat_bit_for_bit() {
         });
         smoke.push(if i % 3 == 0 { 0.0 } else { rnd() });
     }
-    let dt = 0.03;
-    let mut serial = solver(24);
-    let mut landed_serial = 0.0f64;
-    for i in 0..n {
-        if heat[i] > 0.0 && serial.splat_heat(pts[i], heat[i] * dt) {
-            landed_serial += (heat[i] * dt) as f64;
-        }
-        if smoke[i] > 0.0 {
-            serial.splat_smoke(pts[i], smoke[i] * dt);
-        }
-    }
-    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    let (sh, ss) = serial.pending_sources();
-    assert!(sh.iter().filter(|&&v| v != 0.0).count() > 500, "the points reach many cells");
-    for threads in [1, 2, 3, 5] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let mut par = solver(24);
-        let landed = pool.install(|| par.splat_sources(&pts, &heat, &smoke, dt));
-        // Twice: sources accumulate.
-        let again = pool.install(|| par.splat_sources(&pts[..100], &heat[..100], &smoke[..100], dt));
-        let mut reference = serial.clone();
-        let mut landed_again = 0.0f64;
-        for i in 0..100 {
-            if heat[i] > 0.0 && reference.splat_heat(pts[i], heat[i] * dt) {
-                landed_again += (heat[i] * dt) as f64;
-            }
-            if smoke[i] > 0.0 {
-                reference.splat_smoke(pts[i], smoke[i] * dt);
-            }
-        }
-        // Landed joules: summed per half of the points, so equal to round-off.
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
-        assert!(close(landed, landed_serial), "{threads} threads: landed {landed} vs {landed_serial} J");
-        assert!(close(again, landed_again), "{threads} threads: second batch landed {again} vs {landed_again} J");
-        let ((ph, ps), (rh, rs)) = (par.pending_sources(), reference.pending_sources());
-        assert!(bits(ph) == bits(rh), "{threads} threads: heat sources differ");
-        assert!(bits(ps) == bits(rs), "{threads} threads: smoke sources differ");
-        let _ = (sh, ss);
-    }
+    (pts, heat, smoke)
+}
+
+/// The parallel `splat_sources` against per-point `splat_heat` /
+/// `splat_smoke` calls in order: the same bits in both source buffers for
+/// any thread count (runs of slabs split differently), with points that
+/// share cells, straddle the run seams, sit on or outside the walls, are
+/// NaN, or have nothing to give (and the landed joules to round-off).
+#[test]
+fn parallel_splat_matches_the_serial_splat_bit_for_bit() {
+    let (pts, heat, smoke) = batch(4000, 1.0);
+    let reached = assert_parallel_matches_serial(|| solver(24), &pts, &heat, &smoke, &[1, 2, 3, 5]);
+    assert!(reached > 500, "the points reach only {reached} cells");
+}
+
+/// The same in a flat box of 8 scalar slabs, with more threads than slabs
+/// (one run per slab), and a batch with nothing to give (no hot points:
+/// the sources stay zero, nothing lands).
+#[test]
+fn parallel_splat_matches_with_more_threads_than_slabs_and_no_hot_points() {
+    let flat = || solver_box(24, Vec3::new(2.0, 2.0, 0.05));
+    assert_eq!(flat().domain().scalar_dims().nz, 8, "the flat box's scalar slabs");
+    let (pts, heat, smoke) = batch(3000, 0.025);
+    let reached = assert_parallel_matches_serial(flat, &pts, &heat, &smoke, &[2, 9, 16]);
+    assert!(reached > 300, "the points reach only {reached} cells");
+    let cold = vec![0.0; pts.len()];
+    assert_eq!(assert_parallel_matches_serial(flat, &pts, &cold, &cold, &[1, 2, 9]), 0);
+    let mut s = flat();
+    assert_eq!(s.splat_sources(&pts, &cold, &cold, 0.03), 0.0);
+    assert!(s.pending_sources().0.iter().chain(s.pending_sources().1).all(|&v| v == 0.0));
 }

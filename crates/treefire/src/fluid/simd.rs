@@ -52,40 +52,41 @@ fn cpu_has_avx2() -> bool {
     false
 }
 
-/// Runs the closure `$f` (a row or slab loop of plain scalar code) compiled
-/// for AVX2 when [`simd_enabled`], else as is: `with_avx2!(|| { … })`.
+/// Runs the closure body `$body` (a row or slab loop of plain scalar code)
+/// compiled for AVX2 when [`simd_enabled`], else as is:
+/// `with_avx2!(|| { … })`.
 ///
-/// A macro, not a function: the closure is expanded twice, once into
-/// [`run_avx2`] as an `#[inline(always)]` closure and once for the baseline
-/// path, so the AVX2 copy is always inlined into the
+/// A macro, not a function: the body is expanded twice, once into an
+/// `#[inline(always)]` closure handed to [`run_avx2`] and once for the
+/// baseline path, so the AVX2 copy is always inlined into the
 /// `#[target_feature(enable = "avx2")]` function, where its loops are
-/// vectorised 8 wide (without the attribute LLVM kept large bodies — the
-/// 21 KB fused T/S chunk loop — out of line, compiled for SSE2). (A function taking the closure called it from both
+/// vectorised 8 wide. (A function taking the closure called it from both
 /// paths; LLVM then kept the closure body out of line, compiled for the
 /// baseline SSE2 target, and the AVX2 wrapper was only a jump to it: until
-/// session 6 none of these loops ran 8 wide; checked by disassembling the
-/// release binary, docs/benchmarks.md "AVX2 regions (session 6)". The
-/// closure and `run_avx2` must also share a codegen unit: the workspace
-/// builds `treefire` with one in release.)
+/// session 6 none of these loops ran 8 wide. Without the attribute LLVM
+/// also kept large bodies — the 21 KB fused T/S chunk loop — out of line.
+/// Both checked by disassembling the release binary, docs/benchmarks.md
+/// "What changed (session 6)". The closure and `run_avx2` must share a
+/// codegen unit: the workspace builds `treefire` with one.)
 ///
-/// The source is the same for both copies, and the compiler never contracts
-/// mul + add into FMA nor reorders float operations, so both give
-/// bit-identical results; AVX2 only widens the loops it vectorises from 4 to
-/// 8 lanes. Helpers the closure calls must be `#[inline(always)]` to be
-/// compiled for AVX2 with it.
+/// The closure is built outside the `unsafe` block, so the body gets no
+/// unsafe context from the macro. The source is the same for both copies,
+/// and the compiler never contracts mul + add into FMA nor reorders float
+/// operations, so both give bit-identical results; AVX2 only widens the
+/// loops it vectorises from 4 to 8 lanes. Helpers the closure calls must be
+/// `#[inline(always)]` to be compiled for AVX2 with it.
 macro_rules! with_avx2 {
     (|| $body:expr) => {{
         // The baseline copy stays a closure: `return` in the body returns from it.
         #[cfg(target_arch = "x86_64")]
         #[allow(clippy::redundant_closure_call)]
         let r = if $crate::fluid::simd::simd_enabled() {
+            let f = $crate::fluid::simd::inline_closure(
+                #[inline(always)]
+                || $body,
+            );
             // SAFETY: the CPU has AVX2 (checked by `simd_enabled`).
-            unsafe {
-                $crate::fluid::simd::run_avx2(
-                    #[inline(always)]
-                    || $body,
-                )
-            }
+            unsafe { $crate::fluid::simd::run_avx2(f) }
         } else {
             (|| $body)()
         };
@@ -97,13 +98,19 @@ macro_rules! with_avx2 {
 }
 pub(crate) use with_avx2;
 
+/// Returns its argument: gives [`with_avx2!`] an expression position for an
+/// attributed closure (`let f = #[inline(always)] || …` is not accepted).
+#[inline(always)]
+pub(crate) fn inline_closure<R, F: FnOnce() -> R>(f: F) -> F {
+    f
+}
+
 /// [`with_avx2!`]'s AVX2 body.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[doc(hidden)]
 pub(crate) unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
     f()
 }

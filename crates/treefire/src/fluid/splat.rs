@@ -202,8 +202,9 @@ impl FluidSolver {
     /// `smoke[i]·dt` smoke (where `smoke[i]` > 0) at `positions[i]`, the same
     /// as [`Self::splat_heat`] and [`Self::splat_smoke`] called per point in
     /// order, bit for bit, but in parallel: the source buffers are split into
-    /// one run of z-slabs per thread, and each thread walks every point and
-    /// adds only the corners in its run, so each cell still receives its
+    /// one run of z-slabs per thread, and each thread walks every hot point
+    /// (something to give, inside the box) and adds only the corners in its
+    /// run, so each cell still receives its
     /// contributions in point order. Returns the joules that landed inside
     /// the domain (as f64, summed over each half of the points in order and
     /// then added: the per-point sum to round-off, ≈ 1e-16 relative).
@@ -212,9 +213,24 @@ impl FluidSolver {
     /// splat touches four cache lines of two 8 MB (128³) buffers: the serial
     /// scatter was bound by the latency of those misses (≈ 2 ms per frame for
     /// the Fig. 1 tree of [P17] Table 1), which two threads overlap.
+    ///
+    /// Only the corners inside the grid are touched: an infinite
+    /// `heat_w[i]·dt` makes those cells infinite and nothing else (the
+    /// simulation's NaN/∞ checks then name the stage).
+    ///
+    /// # Panics
+    /// When `heat_w` or `smoke` is not as long as `positions`.
     pub fn splat_sources(&mut self, positions: &[Vec3], heat_w: &[f32], smoke: &[f32], dt: f32) -> f64 {
+        assert!(
+            heat_w.len() == positions.len() && smoke.len() == positions.len(),
+            "splat_sources: {} positions, {} heat rates, {} smoke rates",
+            positions.len(),
+            heat_w.len(),
+            smoke.len()
+        );
         // (u32 indices: 4 G points would need 48 GB of positions alone.)
-        let n = positions.len().min(heat_w.len()).min(smoke.len()).min(u32::MAX as usize);
+        assert!(positions.len() <= u32::MAX as usize, "splat_sources: more than 2³² points");
+        let n = positions.len();
         let (d, h, v) = (self.domain.scalar_dims(), self.domain.scalar_dx(), self.domain.scalar_cell_volume());
         let origin = self.domain.origin;
         // A first pass, over the two halves of the points side by side: the
@@ -278,10 +294,10 @@ impl FluidSolver {
                     r += 1;
                 }
             }
-            for c in &mut cuts[r..runs] {
-                *c = d.nz;
-            }
+            // The count reaches `hot` by the last slab, so every cut is set.
+            debug_assert_eq!(r, runs);
         } else {
+            // (Unreachable with validated parameters: at most 512 scalar slabs.)
             for (r, c) in cuts[..runs].iter_mut().enumerate() {
                 *c = r * d.nz / runs;
             }

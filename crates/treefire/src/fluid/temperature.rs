@@ -129,7 +129,9 @@ pub fn scalar_pass(
     // keeps the quiet region of the fused advection exact-zero (diffusion
     // would otherwise leave a halo of denormals) — far below anything
     // observable.
-    let finish = |o: &mut [f32]| cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
+    // (`cool_and_flush_row` is called directly, not through a closure: a
+    // closure with several call sites may stay out of line, outside the
+    // AVX2 regions.)
     match heat_src {
         Some(src) => t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(
             |(k, (out, src))| {
@@ -148,7 +150,7 @@ pub fn scalar_pass(
                             continue;
                         }
                         row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                        finish(o);
+                        cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
                         for (o, s) in o.iter_mut().zip(s.iter_mut()) {
                             *o += *s;
                             *s = 0.0;
@@ -166,7 +168,7 @@ pub fn scalar_pass(
                         continue;
                     }
                     row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                    finish(o);
+                    cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
                 }
             })
         }),
@@ -270,7 +272,7 @@ mod tests {
         };
         let specials = [0.0, -0.0, 1e-7, -3e-7, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 900.0, -700.0];
         let mut seed = 12345u32;
-        let mut hot_groups = 0;
+        let mut cooled_cells = 0;
         for len in [0, 1, 7, 8, 9, 64, 133] {
             for trial in 0..40 {
                 let row: Vec<f32> = (0..len)
@@ -294,11 +296,11 @@ mod tests {
                             "len {len} cell {i}: {v} → {a} vs {b}"
                         );
                     }
-                    hot_groups += grouped.iter().zip(&row).filter(|(a, b)| a != b && b.is_finite()).count();
+                    cooled_cells += grouped.iter().zip(&row).filter(|(a, b)| a != b && b.is_finite()).count();
                 }
             }
         }
-        assert!(hot_groups > 100, "cells were cooled: {hot_groups}");
+        assert!(cooled_cells > 100, "cells were cooled: {cooled_cells}");
     }
 
     #[test]

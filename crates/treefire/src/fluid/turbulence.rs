@@ -392,8 +392,8 @@ fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize) {
     let (c, ym, yp, zm, zp) = (&p[0][..n], &p[1][..n], &p[2][..n], &p[3][..n], &p[4][..n]);
     let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], &r[1][..n], &r[2][..n], &r[3][..n], &r[4][..n]);
     let out = &mut out[..n];
-    // The y and z terms of an end cell (a fn, not a closure, so that it
-    // inlines into the AVX2 copy of the caller: called twice, a closure
+    // The y and z terms of an end cell (an `#[inline(always)]` fn, so that
+    // it inlines into the AVX2 copy of the caller: called twice, a closure
     // stayed out of line).
     #[inline(always)]
     fn side(p: [&[f32]; 5], r: [&[f32]; 5], i: usize) -> f32 {
@@ -405,10 +405,10 @@ fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize) {
             + (rc[i] + rzm[i]) * (zm[i] - ci)
             + (rc[i] + rzp[i]) * (zp[i] - ci))
     }
-    let side = |i: usize| side(p, r, i);
     // Ends: the outside neighbour is the zero ghost across a face of r_i.
-    out[0] = c[0] + side(0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
-    out[n - 1] = c[n - 1] + side(n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
+    out[0] = c[0] + side(p, r, 0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
+    out[n - 1] =
+        c[n - 1] + side(p, r, n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
     let m = n - 2;
     let (cl, cc, cr) = (&c[..m], &c[1..=m], &c[2..]);
     let (rl, r0, rr) = (&rc[..m], &rc[1..=m], &rc[2..]);
