@@ -189,10 +189,11 @@ pub(crate) fn correct_row(
 }
 
 /// Pass 1 of the fused zero-ghost T/S advection on one group of [`LANES`]
-/// points (`g[axis][lane]`): φ̂ of `a` and `b` and their limiter bounds, when
-/// every point's cell lies inside the array. Returns false (nothing written)
-/// when SIMD is off or some cell touches a ghost sample: the caller then takes
-/// the scalar path for the group.
+/// points (`g[axis][lane]`): φ̂ of `a` and `b` and their limiter bounds,
+/// with zero ghosts outside the array (the values of
+/// `sample::corners2_zmask`; cells inside take the fast gathers, cells
+/// that touch the outside masked gathers). Returns false (nothing written)
+/// when SIMD is off: the caller then takes the scalar path for the group.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_hat8(
     st: &Stencil,
@@ -216,8 +217,8 @@ pub(crate) fn pair_hat8(
 /// Pass 2 of the fused zero-ghost T/S advection on one group of [`LANES`]
 /// points: samples φ̂ (`hat_a`, `hat_b`) at the heads `g` and writes the
 /// Selle-limited results; lanes whose two limiter ranges are single values get
-/// those values (as the scalar pass). Returns false (nothing written) when
-/// SIMD is off or some head cell touches a ghost sample.
+/// those values (as the scalar pass); zero ghosts outside the grid, as
+/// [`pair_hat8`]. Returns false (nothing written) when SIMD is off.
 ///
 /// `zmask` maps slab k of the grid to slab `k & zmask` of `hat_a`/`hat_b`:
 /// `usize::MAX` for whole arrays, `R − 1` for a ring of R slabs plus a copy of
@@ -594,6 +595,66 @@ mod avx2 {
         Some((q, t))
     }
 
+    /// Zero-ghost corners of eight points of two arrays around any cells (as
+    /// `sample::corners2_zmask`, slab k at slab `k & zmask`): the fractions
+    /// of the coordinates clamped to [−1, n] and the corner values, 0 for
+    /// corners outside the grid (masked hardware gathers; only cells that
+    /// touch the outside take this path).
+    ///
+    /// # Safety
+    /// Every corner inside the grid, at slab `k & zmask`, indexes `a` and `b`.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn ghost_gather2(
+        st: &Stencil,
+        a: &[f32],
+        b: &[f32],
+        g: &[[f32; LANES]; 3],
+        zmask: i32,
+    ) -> ([__m256; 8], [__m256; 8], [__m256; 3]) {
+        let (_, _, d) = st.geometry();
+        let n = [d.nx, d.ny, d.nz];
+        let one = _mm256_set1_epi32(1);
+        let mut t = [_mm256_setzero_ps(); 3];
+        // Per axis, the coordinate of the lower and upper corner and whether it is inside.
+        let mut at = [[_mm256_setzero_si256(); 2]; 3];
+        let mut ok = [[_mm256_setzero_si256(); 2]; 3];
+        for ax in 0..3 {
+            // SAFETY: g[ax] holds LANES floats.
+            let ga = unsafe { _mm256_loadu_ps(g[ax].as_ptr()) };
+            // fclamp(g, −1, n) (NaN → −1), then `grid::split`: base and fraction.
+            let gc = _mm256_min_ps(_mm256_max_ps(ga, _mm256_set1_ps(-1.0)), _mm256_set1_ps(n[ax] as f32));
+            let bi = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(gc, _mm256_set1_ps(1.0))), one);
+            t[ax] = _mm256_sub_ps(gc, _mm256_cvtepi32_ps(bi));
+            let b1 = _mm256_add_epi32(bi, one);
+            let nn = _mm256_set1_epi32(n[ax] as i32);
+            // −1 ≤ base ≤ n: the lower corner is inside for 0 ≤ base < n, the upper for base + 1 < n.
+            ok[ax] = [
+                _mm256_and_si256(_mm256_cmpgt_epi32(bi, _mm256_set1_epi32(-1)), _mm256_cmpgt_epi32(nn, bi)),
+                _mm256_cmpgt_epi32(nn, b1),
+            ];
+            at[ax] = [bi, b1];
+        }
+        let (nx, ny, zm) = (_mm256_set1_epi32(d.nx as i32), _mm256_set1_epi32(d.ny as i32), _mm256_set1_epi32(zmask));
+        let zero = _mm256_setzero_ps();
+        let (mut ca, mut cb) = ([zero; 8], [zero; 8]);
+        for c in 0..8 {
+            let (dx, dy, dz) = (c & 1, (c >> 1) & 1, c >> 2);
+            let kz = _mm256_and_si256(at[2][dz], zm);
+            let q = _mm256_add_epi32(
+                at[0][dx],
+                _mm256_mullo_epi32(nx, _mm256_add_epi32(at[1][dy], _mm256_mullo_epi32(ny, kz))),
+            );
+            let m = _mm256_castsi256_ps(_mm256_and_si256(ok[0][dx], _mm256_and_si256(ok[1][dy], ok[2][dz])));
+            // SAFETY (caller): the unmasked lanes index corners inside the grid.
+            unsafe {
+                ca[c] = _mm256_mask_i32gather_ps::<4>(zero, a.as_ptr(), q, m);
+                cb[c] = _mm256_mask_i32gather_ps::<4>(zero, b.as_ptr(), q, m);
+            }
+        }
+        (ca, cb, t)
+    }
+
     /// Stores eight [lo, hi] pairs (128-bit stores: no lane-crossing
     /// permutes, which are slow on Zen 1).
     #[inline]
@@ -655,10 +716,17 @@ mod avx2 {
         ba: &mut [[f32; 2]],
         bb: &mut [[f32; 2]],
     ) -> bool {
-        let Some((q, t)) = inner_cells(st, g, -1) else { return false };
-        // SAFETY: every cell is inside the array (inner_cells); output lengths checked by the caller.
+        // SAFETY: with `inner_cells` every cell is inside the array, else the
+        // masked gathers read only corners inside it (`a`, `b` cover the
+        // grid: checked by the caller, as the output lengths).
         unsafe {
-            let (ca, cb) = gather2(st, a, b, q);
+            let (ca, cb, t) = match inner_cells(st, g, -1) {
+                Some((q, t)) => {
+                    let (ca, cb) = gather2(st, a, b, q);
+                    (ca, cb, t)
+                }
+                None => ghost_gather2(st, a, b, g, -1),
+            };
             let ((alo, ahi), (blo, bhi)) = (min_max(&ca), min_max(&cb));
             store_pairs(ba, alo, ahi);
             store_pairs(bb, blo, bhi);
@@ -682,12 +750,18 @@ mod avx2 {
         out: [&mut [f32]; 2],
         zmask: i32,
     ) -> bool {
-        let Some((q, t)) = inner_cells(st, g, zmask) else { return false };
-        // SAFETY: as in `pair_hat8`.
+        // SAFETY: as in `pair_hat8`; the arrays hold the slabs `k & zmask`
+        // (checked by the caller with `fits_zmask`).
         unsafe {
             let ((alo, ahi), (blo, bhi)) = (load_pairs(bnd[0]), load_pairs(bnd[1]));
             let quiet = _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(alo, ahi), _mm256_cmp_ps::<_CMP_EQ_OQ>(blo, bhi));
-            let (ca, cb) = gather2(st, hat_a, hat_b, q);
+            let (ca, cb, t) = match inner_cells(st, g, zmask) {
+                Some((q, t)) => {
+                    let (ca, cb) = gather2(st, hat_a, hat_b, q);
+                    (ca, cb, t)
+                }
+                None => ghost_gather2(st, hat_a, hat_b, g, zmask),
+            };
             let (ta, tb) = (lerp8(&ca, &t), lerp8(&cb, &t));
             let va = selle(load(n[0], 0), load(h[0], 0), ta, alo, ahi);
             let vb = selle(load(n[1], 0), load(h[1], 0), tb, blo, bhi);
@@ -785,6 +859,7 @@ mod avx2 {
 mod tests {
     use super::*;
     use crate::fluid::grid::Dims;
+    use crate::fluid::sample;
 
     /// Deterministic pseudo-random numbers in [0, 1).
     fn rng(seed: &mut u64) -> f32 {
@@ -1034,11 +1109,12 @@ mod tests {
             };
             let new = run(&g, usize::MAX, (&a, &b));
             assert_eq!(new, general_only(|| run(&g, usize::MAX, (&a, &b))), "group {grp}, whole arrays");
-            inside += usize::from(new.0);
+            assert!(new.0 && new.1, "group {grp}: SIMD declined");
             // Zero-ghost cells of the pass-1 points, for the fast-path count.
             let q: Option<Vec<usize>> =
                 (0..LANES).map(|l| st.inner_cell(Vec3A::new(g[0][l], g[1][l], g[2][l])).map(|c| c.0)).collect();
             if let Some(q) = q {
+                inside += 1;
                 fast += usize::from(q.iter().max().unwrap() - q.iter().min().unwrap() < LANES);
                 // The pass-1 φ̂ and bounds against the scalar sampler.
                 for l in 0..LANES {
@@ -1056,11 +1132,109 @@ mod tests {
             }
             let new = run(&g, ring - 1, (&ra, &rb));
             assert_eq!(new, general_only(|| run(&g, ring - 1, (&ra, &rb))), "group {grp}, ring");
-            if new.1 {
-                assert_eq!(new, run(&g, usize::MAX, (&a, &b)), "group {grp}: ring and whole array differ");
+            assert_eq!(new, run(&g, usize::MAX, (&a, &b)), "group {grp}: ring and whole array differ");
+        }
+        assert!(
+            inside > 40 && inside < groups - 40 && fast > 20 && fast < inside,
+            "{inside} groups inside, {fast} near"
+        );
+    }
+
+    /// The pair kernels on cells that touch the outside (at and past every
+    /// wall, far outside, ±∞, NaN), mixed with inside cells in a group,
+    /// against the scalar zero-ghost corners (`sample::corners2_zmask`),
+    /// the scalar limiter and the ring layout.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // l indexes three coordinate rows
+    fn pair_kernels_read_zero_ghosts_as_the_scalar_corners() {
+        if !avx2_present() {
+            return;
+        }
+        let d = Dims::new(17, 6, 9);
+        let st = Stencil::new(d);
+        let mut seed = 21u64;
+        let field = |s: &mut u64| (0..d.len()).map(|_| rng(s) * 4.0 - 2.0).collect::<Vec<f32>>();
+        let (a, b, ha, hb) = (field(&mut seed), field(&mut seed), field(&mut seed), field(&mut seed));
+        // Ring of R = 8 slots holding slabs 0..=8 (slab 8 in slot 0, as the fused pass).
+        let (ring, sl) = (8usize, d.slab());
+        let ring_of = |f: &[f32]| {
+            let slot = |r: usize| if r == 0 { 8 } else { r };
+            (0..=ring).flat_map(|r| f[slot(r % ring) * sl..(slot(r % ring) + 1) * sl].to_vec()).collect::<Vec<f32>>()
+        };
+        let n = [d.nx, d.ny, d.nz].map(|v| v as f32);
+        let special = [-1.0, -0.5, -1e-7, 0.0, f32::NEG_INFINITY, f32::INFINITY, f32::NAN, -3.0, 1e9];
+        let (mut ghost_groups, mut lanes_out) = (0, 0);
+        for grp in 0..600 {
+            let mut g = [[0.0f32; LANES]; 3];
+            for l in 0..LANES {
+                for ax in 0..3 {
+                    let r = rng(&mut seed);
+                    g[ax][l] = match (grp + l + ax) % 7 {
+                        // Near the low and high walls.
+                        0 => r * 1.5 - 1.2,
+                        1 => n[ax] - 2.0 + r * 1.8,
+                        2 => special[(grp * 3 + l * 5 + ax) % special.len()],
+                        3 => n[ax] - 1.0 + [0.0, 1e-6, 0.5, 1.0, 1.5][(grp + l) % 5],
+                        _ => r * (n[ax] - 1.0),
+                    };
+                }
+                // Ring groups: cells with base slab 1..=8 (the ring's) or past the top.
+                if grp % 2 == 1 {
+                    g[2][l] = if g[2][l].is_nan() { 4.0 } else { g[2][l].clamp(1.0, 9.5) };
+                }
+            }
+            let inner = (0..LANES).all(|l| st.inner_cell(Vec3A::new(g[0][l], g[1][l], g[2][l])).is_some());
+            ghost_groups += usize::from(!inner);
+            let (mut h, mut bnd) = ([[0.0; LANES]; 2], [[[0.0; 2]; LANES]; 2]);
+            {
+                let [h0, h1] = &mut h;
+                let [b0, b1] = &mut bnd;
+                assert!(pair_hat8(&st, &a, &b, &g, h0, h1, b0, b1));
+            }
+            for l in 0..LANES {
+                let p = Vec3A::new(g[0][l], g[1][l], g[2][l]);
+                lanes_out += usize::from(st.inner_cell(p).is_none());
+                let (ca, cb, t) = sample::corners2_zmask(&a, &b, d, p, usize::MAX);
+                assert_eq!(h[0][l].to_bits(), lerp8a(&ca, t).to_bits(), "group {grp} lane {l} at {p}: φ̂ of a");
+                assert_eq!(h[1][l].to_bits(), lerp8a(&cb, t).to_bits(), "group {grp} lane {l} at {p}: φ̂ of b");
+                let ((alo, ahi), (blo, bhi)) = (min_max8(&ca), min_max8(&cb));
+                assert_eq!(bnd[0][l].map(f32::to_bits), [alo.to_bits(), ahi.to_bits()], "group {grp} lane {l}");
+                assert_eq!(bnd[1][l].map(f32::to_bits), [blo.to_bits(), bhi.to_bits()], "group {grp} lane {l}");
+            }
+            // Pass 2 at the same points as heads, on whole arrays and (odd
+            // groups) on the ring; some lanes quiet.
+            if grp % 3 == 0 {
+                bnd[0][grp % LANES] = [0.25; 2];
+                bnd[1][grp % LANES] = [0.25; 2];
+            }
+            let (na, nb) = (&a[grp % 40..grp % 40 + LANES], &b[grp % 40..grp % 40 + LANES]);
+            let layouts: &[(usize, Vec<f32>, Vec<f32>)] = if grp % 2 == 1 {
+                &[(usize::MAX, ha.clone(), hb.clone()), (ring - 1, ring_of(&ha), ring_of(&hb))]
+            } else {
+                &[(usize::MAX, ha.clone(), hb.clone())]
+            };
+            for (zmask, fa, fb) in layouts {
+                let (mut oa, mut ob) = ([0.0; LANES], [0.0; LANES]);
+                let hs = [&h[0][..], &h[1][..]];
+                assert!(pair_correct8(&st, fa, fb, &g, [na, nb], hs, [&bnd[0], &bnd[1]], [&mut oa, &mut ob], *zmask));
+                for l in 0..LANES {
+                    let p = Vec3A::new(g[0][l], g[1][l], g[2][l]);
+                    let (ca, cb, t) = sample::corners2_zmask(&ha, &hb, d, p, usize::MAX);
+                    let ([alo, ahi], [blo, bhi]) = (bnd[0][l], bnd[1][l]);
+                    let (ea, eb) = if alo == ahi && blo == bhi {
+                        (alo, blo)
+                    } else {
+                        (
+                            selle_limit(na[l], h[0][l], lerp8a(&ca, t), alo, ahi),
+                            selle_limit(nb[l], h[1][l], lerp8a(&cb, t), blo, bhi),
+                        )
+                    };
+                    let what = format!("group {grp} lane {l} at {p}, zmask {zmask}");
+                    assert_eq!((oa[l].to_bits(), ob[l].to_bits()), (ea.to_bits(), eb.to_bits()), "{what}");
+                }
             }
         }
-        assert!(inside > 40 && fast > 20 && fast < inside, "{inside} groups inside, {fast} near");
+        assert!(ghost_groups > 400 && lanes_out > 1000, "{ghost_groups} groups touch the outside, {lanes_out} lanes");
     }
 
     #[test]
