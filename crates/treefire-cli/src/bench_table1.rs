@@ -37,10 +37,13 @@ pub struct BenchTableArgs {
     #[arg(long, value_delimiter = ',', default_value = "10,1,9,14")]
     pub figures: Vec<String>,
     /// Timed frames per row (after the warm-up); the median is reported.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 60)]
     pub frames: usize,
-    /// Warm-up frames per row (the tree is lit before the first).
-    #[arg(long, default_value_t = 20)]
+    /// Warm-up frames per row (the tree is lit before the first). The default
+    /// 150 (4.5 s) times the established fire: TF grows as the fire spreads
+    /// and its smoke fills the box (the Fig. 1 row: about twice as much at
+    /// frames 150-210 as at frames 20-40, which sessions 1-6 timed).
+    #[arg(long, default_value_t = 150)]
     pub warmup: usize,
     /// Size of the scenes as a fraction of Table 1 (particles, vertices, leaves; the
     /// grid by its cube root). Below 1 only for quick checks: the paper columns then
