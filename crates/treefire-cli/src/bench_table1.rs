@@ -41,7 +41,7 @@ pub struct BenchTableArgs {
     pub frames: usize,
     /// Warm-up frames per row (the tree is lit before the first). The default
     /// 150 (4.5 s) times the established fire: TF grows as the fire spreads
-    /// and its smoke fills the box (the Fig. 1 row: about twice as much at
+    /// and its smoke fills the box (the Fig. 1 row: 1.5-2 times as much at
     /// frames 150-210 as at frames 20-40, which sessions 1-6 timed).
     #[arg(long, default_value_t = 150)]
     pub warmup: usize,

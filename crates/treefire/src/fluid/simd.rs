@@ -1,6 +1,7 @@
 //! Row kernels of the advection gathers, eight samples at a time with AVX2
 //! where the CPU has it (runtime detection; the build stays baseline x86-64),
-//! otherwise the scalar code of `sample::Stencil`.
+//! otherwise the scalar code of `sample::Stencil` (and, for zero-ghost cells
+//! that touch the outside, of `sample::corners2` / `corners2_zmask`).
 //!
 //! Both paths perform the same IEEE operations in the same order (trilinear
 //! lerps as sub, mul, add — no FMA contraction; min/max with the operand order
@@ -100,6 +101,7 @@ pub(crate) use with_avx2;
 
 /// Returns its argument: gives [`with_avx2!`] an expression position for an
 /// attributed closure (`let f = #[inline(always)] || …` is not accepted).
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(crate) fn inline_closure<R, F: FnOnce() -> R>(f: F) -> F {
     f
@@ -193,7 +195,8 @@ pub(crate) fn correct_row(
 /// with zero ghosts outside the array (the values of
 /// `sample::corners2_zmask`; cells inside take the fast gathers, cells
 /// that touch the outside masked gathers). Returns false (nothing written)
-/// when SIMD is off: the caller then takes the scalar path for the group.
+/// when SIMD is off or an index would not fit the 32-bit lanes (`fits_i32`):
+/// the caller then takes the scalar path for the group.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_hat8(
     st: &Stencil,
@@ -218,7 +221,10 @@ pub(crate) fn pair_hat8(
 /// points: samples φ̂ (`hat_a`, `hat_b`) at the heads `g` and writes the
 /// Selle-limited results; lanes whose two limiter ranges are single values get
 /// those values (as the scalar pass); zero ghosts outside the grid, as
-/// [`pair_hat8`]. Returns false (nothing written) when SIMD is off.
+/// [`pair_hat8`] (with a ring, the ghost path reads a cell's upper z corners
+/// from slot 0, the inner path from its copy in slot R: the same values).
+/// Returns false (nothing written) when SIMD is off or the indices would not
+/// fit (`fits_zmask`).
 ///
 /// `zmask` maps slab k of the grid to slab `k & zmask` of `hat_a`/`hat_b`:
 /// `usize::MAX` for whole arrays, `R − 1` for a ring of R slabs plus a copy of
@@ -598,8 +604,9 @@ mod avx2 {
     /// Zero-ghost corners of eight points of two arrays around any cells (as
     /// `sample::corners2_zmask`, slab k at slab `k & zmask`): the fractions
     /// of the coordinates clamped to [−1, n] and the corner values, 0 for
-    /// corners outside the grid (masked hardware gathers; only cells that
-    /// touch the outside take this path).
+    /// corners outside the grid (masked hardware gathers; taken by groups
+    /// with at least one cell that touches the outside, their inner lanes
+    /// included, which give the inner path's values).
     ///
     /// # Safety
     /// Every corner inside the grid, at slab `k & zmask`, indexes `a` and `b`.
@@ -1155,15 +1162,18 @@ mod tests {
         let mut seed = 21u64;
         let field = |s: &mut u64| (0..d.len()).map(|_| rng(s) * 4.0 - 2.0).collect::<Vec<f32>>();
         let (a, b, ha, hb) = (field(&mut seed), field(&mut seed), field(&mut seed), field(&mut seed));
-        // Ring of R = 8 slots holding slabs 0..=8 (slab 8 in slot 0, as the fused pass).
-        let (ring, sl) = (8usize, d.slab());
-        let ring_of = |f: &[f32]| {
-            let slot = |r: usize| if r == 0 { 8 } else { r };
-            (0..=ring).flat_map(|r| f[slot(r % ring) * sl..(slot(r % ring) + 1) * sl].to_vec()).collect::<Vec<f32>>()
+        // Rings of R = 4 slots (slab k in slot k & 3, slot 0 copied after slot
+        // 3, as the fused pass) of the 9 slabs: the upper one holds slabs
+        // 5..=8 (wrapped: slab 8 in slot 0), the lower one slabs 0..=3.
+        let (ring, sl) = (4usize, d.slab());
+        let ring_of = |f: &[f32], upper: bool| {
+            let k0 = if upper { 5 } else { 0 };
+            let slab = |slot: usize| (k0..k0 + ring).find(|k| k % ring == slot % ring).unwrap();
+            (0..=ring).flat_map(|r| f[slab(r) * sl..(slab(r) + 1) * sl].to_vec()).collect::<Vec<f32>>()
         };
         let n = [d.nx, d.ny, d.nz].map(|v| v as f32);
         let special = [-1.0, -0.5, -1e-7, 0.0, f32::NEG_INFINITY, f32::INFINITY, f32::NAN, -3.0, 1e9];
-        let (mut ghost_groups, mut lanes_out) = (0, 0);
+        let (mut ghost_groups, mut lanes_out, mut low_ring) = (0, 0, 0);
         for grp in 0..600 {
             let mut g = [[0.0f32; LANES]; 3];
             for l in 0..LANES {
@@ -1178,10 +1188,16 @@ mod tests {
                         _ => r * (n[ax] - 1.0),
                     };
                 }
-                // Ring groups: cells with base slab 1..=8 (the ring's) or past the top.
-                if grp % 2 == 1 {
-                    g[2][l] = if g[2][l].is_nan() { 4.0 } else { g[2][l].clamp(1.0, 9.5) };
+                // Ring groups: cells whose inside corners are the ring's
+                // slabs (base 5..=8 for the upper ring, −1..=2 for the lower
+                // one: the low wall, NaN and −∞ there) or past the top (+∞).
+                let z = g[2][l];
+                match grp % 4 {
+                    1 => g[2][l] = if z.is_nan() { 6.0 } else { z.clamp(5.0, 9.5) },
+                    3 if z.is_finite() => g[2][l] = z.clamp(-3.0, 2.99),
+                    _ => {}
                 }
+                low_ring += usize::from(grp % 4 == 3 && (g[2][l] < 0.0 || g[2][l].is_nan()));
             }
             let inner = (0..LANES).all(|l| st.inner_cell(Vec3A::new(g[0][l], g[1][l], g[2][l])).is_some());
             ghost_groups += usize::from(!inner);
@@ -1208,10 +1224,12 @@ mod tests {
                 bnd[1][grp % LANES] = [0.25; 2];
             }
             let (na, nb) = (&a[grp % 40..grp % 40 + LANES], &b[grp % 40..grp % 40 + LANES]);
-            let layouts: &[(usize, Vec<f32>, Vec<f32>)] = if grp % 2 == 1 {
-                &[(usize::MAX, ha.clone(), hb.clone()), (ring - 1, ring_of(&ha), ring_of(&hb))]
-            } else {
-                &[(usize::MAX, ha.clone(), hb.clone())]
+            let layouts: &[(usize, Vec<f32>, Vec<f32>)] = match grp % 4 {
+                1 | 3 => &[
+                    (usize::MAX, ha.clone(), hb.clone()),
+                    (ring - 1, ring_of(&ha, grp % 4 == 1), ring_of(&hb, grp % 4 == 1)),
+                ],
+                _ => &[(usize::MAX, ha.clone(), hb.clone())],
             };
             for (zmask, fa, fb) in layouts {
                 let (mut oa, mut ob) = ([0.0; LANES], [0.0; LANES]);
@@ -1235,6 +1253,7 @@ mod tests {
             }
         }
         assert!(ghost_groups > 400 && lanes_out > 1000, "{ghost_groups} groups touch the outside, {lanes_out} lanes");
+        assert!(low_ring > 100, "{low_ring} lanes below the lower ring's first slab");
     }
 
     #[test]

@@ -297,7 +297,8 @@ impl FluidSolver {
             // The count reaches `hot` by the last slab, so every cut is set.
             debug_assert_eq!(r, runs);
         } else {
-            // (Unreachable with validated parameters: at most 512 scalar slabs.)
+            // No hot point (nothing to balance), or more slabs than the
+            // histogram holds (not with validated parameters: ≤ 512 slabs).
             for (r, c) in cuts[..runs].iter_mut().enumerate() {
                 *c = r * d.nz / runs;
             }
