@@ -874,6 +874,11 @@ mod tests {
         (*seed >> 40) as f32 / (1u64 << 24) as f32
     }
 
+    /// A field of `d` with values uniform in [−2, 2).
+    fn field(d: Dims, seed: &mut u64) -> Vec<f32> {
+        (0..d.len()).map(|_| rng(seed) * 4.0 - 2.0).collect()
+    }
+
     thread_local! {
         /// Disables the fast path of the AVX2 gathers on this thread (the
         /// general gather is then the reference of the kernels).
@@ -944,7 +949,7 @@ mod tests {
         let d = Dims::new(21, 6, 5);
         let st = Stencil::new(d);
         let mut seed = 11u64;
-        let f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
+        let f: Vec<f32> = field(d, &mut seed);
         let (bx, by, bz) = (d.nx - 2, d.ny - 2, d.nz - 2);
         let mut fast = 0;
         for trial in 0..400 {
@@ -1036,8 +1041,8 @@ mod tests {
         let d = Dims::new(19, 9, 7);
         let st = Stencil::new(d);
         let mut seed = 5u64;
-        let f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
-        let hat_f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
+        let f: Vec<f32> = field(d, &mut seed);
+        let hat_f: Vec<f32> = field(d, &mut seed);
         let [gx, gy, gz] = test_points(d, 300, &mut seed);
         let n = gx.len();
         let phi_n: Vec<f32> = (0..n).map(|_| rng(&mut seed)).collect();
@@ -1079,8 +1084,7 @@ mod tests {
         let d = Dims::new(23, 8, 6);
         let st = Stencil::new(d);
         let mut seed = 3u64;
-        let field = |s: &mut u64| (0..d.len()).map(|_| rng(s) * 4.0 - 2.0).collect::<Vec<f32>>();
-        let (a, b) = (field(&mut seed), field(&mut seed));
+        let (a, b) = (field(d, &mut seed), field(d, &mut seed));
         // A ring of R = 4 slots holding grid slabs 2..=5 at slot k & 3, plus
         // the copy of slot 0 (grid slab 4) after slot 3, as the fused pass.
         let (ring, sl) = (4usize, d.slab());
@@ -1160,8 +1164,7 @@ mod tests {
         let d = Dims::new(17, 6, 9);
         let st = Stencil::new(d);
         let mut seed = 21u64;
-        let field = |s: &mut u64| (0..d.len()).map(|_| rng(s) * 4.0 - 2.0).collect::<Vec<f32>>();
-        let (a, b, ha, hb) = (field(&mut seed), field(&mut seed), field(&mut seed), field(&mut seed));
+        let (a, b, ha, hb) = (field(d, &mut seed), field(d, &mut seed), field(d, &mut seed), field(d, &mut seed));
         // Rings of R = 4 slots (slab k in slot k & 3, slot 0 copied after slot
         // 3, as the fused pass) of the 9 slabs: the upper one holds slabs
         // 5..=8 (wrapped: slab 8 in slot 0), the lower one slabs 0..=3.
@@ -1304,8 +1307,8 @@ mod tests {
         let d = Dims::new(13, 7, 5);
         let st = Stencil::new(d);
         let mut seed = 7u64;
-        let f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
-        let hat_f: Vec<f32> = (0..d.len()).map(|_| rng(&mut seed) * 4.0 - 2.0).collect();
+        let f: Vec<f32> = field(d, &mut seed);
+        let hat_f: Vec<f32> = field(d, &mut seed);
         // Points inside, outside (clamped), on the last sample, and NaN.
         let n = 8 * 9 + 5;
         let coord = |seed: &mut u64, m: usize| rng(seed) * (m as f32 + 4.0) - 2.0;
