@@ -9,8 +9,7 @@ use crate::fluid::FluidSolver;
 /// Splats `heat_w[i]·dt` joules and `smoke[i]·dt` smoke at `positions[i]`.
 /// Elements with nothing to give are skipped. Returns the joules that landed
 /// inside the domain. (In parallel, bit for bit the serial per-point splat:
-/// `FluidSolver::splat_sources`.)
+/// `FluidSolver::splat_sources`, which panics when the slice lengths differ.)
 pub fn splat_sources(fluid: &mut FluidSolver, positions: &[Vec3], heat_w: &[f32], smoke: &[f32], dt: f32) -> f64 {
-    debug_assert!(positions.len() == heat_w.len() && heat_w.len() == smoke.len());
     fluid.splat_sources(positions, heat_w, smoke, dt)
 }
