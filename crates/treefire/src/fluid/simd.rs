@@ -338,12 +338,73 @@ pub(crate) fn row_points8(
     false
 }
 
+/// `out[c][i] = (((w0·r0[i] + w1·r1[i]) + w2·r2[i]) + w3·r3[i]).c` for the
+/// first `n` cells of four displacement rows, one component per output row
+/// (`trace::blend_row_soa`): the same IEEE operations per value as its
+/// scalar loop (glam's `f32 × Vec3A` then `+`, no fused multiply-add), eight
+/// cells per step with the AoS → SoA transpose done in registers. Returns
+/// false (nothing written) when SIMD is off.
+#[inline(always)]
+pub(crate) fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [f32]; 3]) -> bool {
+    assert!(rows.iter().all(|r| r.len() >= n) && out.iter().all(|o| o.len() >= n));
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() {
+        // SAFETY: AVX2 is present (checked); every row holds ≥ n values (asserted).
+        unsafe { avx2::blend_soa(rows, w, n, out) };
+        return true;
+    }
+    let _ = (rows, w, n, out);
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
 
     use super::super::sample::Stencil;
     use super::LANES;
+    use glam::Vec3A;
+
+    /// See `super::blend_soa` (rows and outputs ≥ `n` long, checked there).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [f32]; 3]) {
+        let wv = w.map(|x| _mm256_set1_ps(x));
+        // Lanes of a shuffled component hold cells 0 2 4 6 | 1 3 5 7.
+        let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+        let [ox, oy, oz] = out;
+        let mut i = 0;
+        while i + LANES <= n {
+            let mut v = [_mm256_setzero_ps(); 4];
+            for (q, v) in v.iter_mut().enumerate() {
+                // Cells i + 2q and i + 2q + 1 (x y z pad x y z pad).
+                // SAFETY: i + 2q + 1 < n ≤ each row's length.
+                let ld = |r: &[Vec3A]| unsafe { _mm256_loadu_ps(r.as_ptr().add(i + 2 * q).cast::<f32>()) };
+                let a = _mm256_mul_ps(wv[0], ld(rows[0]));
+                let a = _mm256_add_ps(a, _mm256_mul_ps(wv[1], ld(rows[1])));
+                let a = _mm256_add_ps(a, _mm256_mul_ps(wv[2], ld(rows[2])));
+                *v = _mm256_add_ps(a, _mm256_mul_ps(wv[3], ld(rows[3])));
+            }
+            let t0 = _mm256_unpacklo_ps(v[0], v[1]); // x0 x2 y0 y2 | x1 x3 y1 y3
+            let t1 = _mm256_unpackhi_ps(v[0], v[1]); // z0 z2 . . | z1 z3 . .
+            let t2 = _mm256_unpacklo_ps(v[2], v[3]); // x4 x6 y4 y6 | x5 x7 y5 y7
+            let t3 = _mm256_unpackhi_ps(v[2], v[3]); // z4 z6 . . | z5 z7 . .
+            let x = _mm256_permutevar8x32_ps(_mm256_shuffle_ps::<0x44>(t0, t2), order);
+            let y = _mm256_permutevar8x32_ps(_mm256_shuffle_ps::<0xEE>(t0, t2), order);
+            let z = _mm256_permutevar8x32_ps(_mm256_shuffle_ps::<0x44>(t1, t3), order);
+            // SAFETY: i + 7 < n ≤ each output's length.
+            unsafe {
+                _mm256_storeu_ps(ox.as_mut_ptr().add(i), x);
+                _mm256_storeu_ps(oy.as_mut_ptr().add(i), y);
+                _mm256_storeu_ps(oz.as_mut_ptr().add(i), z);
+            }
+            i += LANES;
+        }
+        for i in i..n {
+            let v = w[0] * rows[0][i] + w[1] * rows[1][i] + w[2] * rows[2][i] + w[3] * rows[3][i];
+            (ox[i], oy[i], oz[i]) = (v.x, v.y, v.z);
+        }
+    }
 
     /// Clamped cell of eight points: base indices and fractions (as `Stencil::clamped_cell`).
     #[inline]

@@ -25,6 +25,7 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::grid::Dims;
+use super::simd::with_avx2;
 
 /// Edge of the activity tiles, in samples.
 pub const TILE: usize = 8;
@@ -148,19 +149,24 @@ impl TileActivity {
             tab.extend((0..vn[a]).map(|n| ((((n as f32 + 0.5) * c - off[a]).max(0.0) as usize) / TILE).min(tn[a] - 1)));
         }
         let [tx, ty, tz] = &self.node_tile;
-        for kc in 0..vd.nz {
-            for jc in 0..vd.ny {
-                let base = t.idx(0, ty[jc], tz[kc]);
-                let row = &vel[vd.idx(0, jc, kc)..vd.idx(0, jc, kc) + vd.nx];
-                for (v, &ti) in row.iter().zip(tx) {
-                    let s = v.length_squared();
-                    // NaN is kept (a NaN speed makes every tile active below).
-                    if s > speed[base + ti] || s.is_nan() {
-                        speed[base + ti] = s;
+        // One tile slab per task: the nodes of slab tk are the planes kc with
+        // tz[kc] = tk (the table does not decrease), so each task writes its
+        // own slab of `speed`; a per-tile maximum does not depend on the order.
+        speed.par_chunks_mut(t.slab()).enumerate().for_each(|(tk, sp)| {
+            for kc in (0..vd.nz).filter(|&kc| tz[kc] == tk) {
+                for jc in 0..vd.ny {
+                    let base = t.nx * ty[jc];
+                    let row = &vel[vd.idx(0, jc, kc)..vd.idx(0, jc, kc) + vd.nx];
+                    for (v, &ti) in row.iter().zip(tx) {
+                        let s = v.length_squared();
+                        // NaN is kept (a NaN speed makes every tile active below).
+                        if s > sp[base + ti] || s.is_nan() {
+                            sp[base + ti] = s;
+                        }
                     }
                 }
             }
-        }
+        });
         let vmax = speed.iter().fold(0.0f32, |m, &s| if s > m || s.is_nan() { s } else { m }).sqrt();
         let r1 = (0.5 * dt.abs() * vmax / dx + 2.0) * c / TILE as f32;
         if !r1.is_finite() {
@@ -387,6 +393,16 @@ fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
     let t = tile_dims(d);
     let (la, lb) = (quiet_limit(eps[0]), quiet_limit(eps[1]));
     quiet.par_chunks_mut(t.slab()).enumerate().for_each(|(tk, qs)| {
+        // In an AVX2 region: the segment tests widen to one 8-lane compare per field.
+        with_avx2!(|| mark_quiet_slab(a, b, d, t, tk, la, lb, qs))
+    });
+}
+
+/// [`mark_quiet`] of tile slab `tk` into its flags `qs`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn mark_quiet_slab(a: &[f32], b: &[f32], d: Dims, t: Dims, tk: usize, la: i32, lb: i32, qs: &mut [u8]) {
+    {
         qs.fill(1);
         for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
             for j in 0..d.ny {
@@ -403,7 +419,7 @@ fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
                 }
             }
         }
-    });
+    }
 }
 
 /// Chebyshev (L∞) distance in tiles from each tile to the nearest non-quiet

@@ -170,6 +170,10 @@ pub(crate) fn blend_row_soa(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f
     let (r00, r10, r01, r11) = (r(j0, k0), r(j1, k0), r(j0, k1), r(j1, k1));
     let w = [(1.0 - ty) * (1.0 - tz), ty * (1.0 - tz), (1.0 - ty) * tz, ty * tz].map(|v| v * scale);
     let [ox, oy, oz] = out;
+    // Eight cells at a time where AVX2 is present (the same values).
+    if super::simd::blend_soa([r00, r10, r01, r11], w, td.nx, [&mut *ox, &mut *oy, &mut *oz]) {
+        return;
+    }
     for i in 0..td.nx {
         let v = w[0] * r00[i] + w[1] * r10[i] + w[2] * r01[i] + w[3] * r11[i];
         (ox[i], oy[i], oz[i]) = (v.x, v.y, v.z);
@@ -226,6 +230,59 @@ impl RowLerp {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn simd_blend_matches_the_scalar_rows() {
+        // Rows of 1..=21 cells (full groups of eight and tails), values
+        // spanning magnitudes, signed zeros, ±∞ and NaN, weights at and
+        // between the row lines.
+        let mut seed = 0x1234_5677u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        let specials = [0.0f32, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1e-40, -3.5e7];
+        for nx in 1..=21 {
+            let td = Dims::new(nx, 3, 2);
+            let disp: Vec<Vec3A> = (0..td.len())
+                .map(|_| {
+                    let mut v = [0.0f32; 3];
+                    for c in &mut v {
+                        let r = rnd();
+                        *c = if r % 11 == 0 {
+                            specials[(r as usize / 11) % specials.len()]
+                        } else {
+                            (r as f32 / u32::MAX as f32 - 0.5) * 7.0
+                        };
+                    }
+                    Vec3A::from_array(v)
+                })
+                .collect();
+            for (gy, gz, scale) in
+                [(0.0, 0.0, 1.0), (0.3, 0.7, 2.0), (1.0, 1.0, 0.5), (1.6, 0.25, 1.7), (-1.0, 5.0, 3.0)]
+            {
+                let mut aos = vec![Vec3A::ZERO; nx];
+                blend_row(&disp, td, gy, gz, scale, &mut aos);
+                let mut soa = vec![f32::NAN; 3 * nx];
+                let (x, yz) = soa.split_at_mut(nx);
+                let (y, z) = yz.split_at_mut(nx);
+                blend_row_soa(&disp, td, gy, gz, scale, [x, y, z]);
+                for (i, v) in aos.iter().enumerate() {
+                    for c in 0..3 {
+                        // Bit for bit; NaN as NaN (its sign and payload are not
+                        // specified: the compiler may swap the operands of + and ×).
+                        let (s, r) = (soa[c * nx + i], v[c]);
+                        assert!(
+                            s.to_bits() == r.to_bits() || (s.is_nan() && r.is_nan()),
+                            "nx {nx}, cell {i}, component {c}, at ({gy}, {gz}): {s} vs {r}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     /// Largest distance, in cells, between the foot from the interpolated
     /// displacement and the per-point RK2 foot, over off-centre points of an
