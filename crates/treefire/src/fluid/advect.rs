@@ -37,7 +37,9 @@ use rayon::prelude::*;
 
 use super::grid::{fclamp, Dims};
 use super::sample::{corners2, corners2_zmask, lerp8a, min_max8, Stencil};
-use super::simd::{correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, with_avx2, LANES};
+use super::simd::{
+    correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, single_valued8, with_avx2, LANES,
+};
 use super::trace::{axis_lerp, blend_row, blend_row_soa, rk2_displacements, rk2_displacements_rows, RowLerp};
 use super::velocity::MacVelocity;
 
@@ -531,10 +533,7 @@ fn advect_pair_impl<const Z: bool>(
                     if Z && i1 - i0 == LANES {
                         let q = k * sl + r0 + i0..k * sl + r0 + i1;
                         let (bqa, bqb) = (&ba[q.clone()], &bb[q.clone()]);
-                        if bqa.iter().zip(bqb).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
-                            for p in 0..LANES {
-                                (ao[r0 + i0 + p], bo[r0 + i0 + p]) = (bqa[p][0], bqb[p][0]);
-                            }
+                        if single_valued8(bqa, bqb, &mut ao[r0 + i0..r0 + i1], &mut bo[r0 + i0..r0 + i1]) {
                             continue;
                         }
                         if !blended {
@@ -794,10 +793,7 @@ fn ring_pass2(cx: &PairCtx, ring: &mut Ring, k: usize, zmask: usize, ao: &mut [f
             let q = r0 + i0..r0 + i1;
             if i1 - i0 == LANES {
                 let (bqa, bqb) = (&ba[q.clone()], &bb[q.clone()]);
-                if bqa.iter().zip(bqb).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
-                    for p in 0..LANES {
-                        (ao[r0 + i0 + p], bo[r0 + i0 + p]) = (bqa[p][0], bqb[p][0]);
-                    }
+                if single_valued8(bqa, bqb, &mut ao[q.clone()], &mut bo[q.clone()]) {
                     continue;
                 }
                 if !blended {

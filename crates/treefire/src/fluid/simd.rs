@@ -357,6 +357,27 @@ pub(crate) fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [
     false
 }
 
+/// Pass 2's shortcut for a group of [`LANES`] cells: when both limiter ranges
+/// of every cell are single values (`lo == hi`; NaN never is), writes those
+/// values to `oa`, `ob` and returns true (the MacCormack result is that value
+/// whatever φ̃ is); else returns false and writes nothing.
+#[inline(always)]
+pub(crate) fn single_valued8(ba: &[[f32; 2]], bb: &[[f32; 2]], oa: &mut [f32], ob: &mut [f32]) -> bool {
+    assert!(ba.len() >= LANES && bb.len() >= LANES && oa.len() >= LANES && ob.len() >= LANES);
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() {
+        // SAFETY: AVX2 is present (checked); every slice holds ≥ LANES entries (asserted).
+        return unsafe { avx2::single_valued8(ba, bb, oa, ob) };
+    }
+    if !ba[..LANES].iter().zip(&bb[..LANES]).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
+        return false;
+    }
+    for p in 0..LANES {
+        (oa[p], ob[p]) = (ba[p][0], bb[p][0]);
+    }
+    true
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
@@ -364,6 +385,30 @@ mod avx2 {
     use super::super::sample::Stencil;
     use super::LANES;
     use glam::Vec3A;
+
+    /// See `super::single_valued8` (slices ≥ `LANES` long, checked there).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn single_valued8(ba: &[[f32; 2]], bb: &[[f32; 2]], oa: &mut [f32], ob: &mut [f32]) -> bool {
+        // SAFETY: each range slice holds 2·LANES floats, each output LANES (caller).
+        let ld = |b: &[[f32; 2]], h: usize| unsafe { _mm256_loadu_ps(b.as_ptr().cast::<f32>().add(LANES * h)) };
+        let (a0, a1, b0, b1) = (ld(ba, 0), ld(ba, 1), ld(bb, 0), ld(bb, 1));
+        // lo == hi per range: compare each value with its pair partner.
+        let eq = |v: __m256| _mm256_cmp_ps::<_CMP_EQ_OQ>(v, _mm256_permute_ps::<0b10_11_00_01>(v));
+        let all = _mm256_and_ps(_mm256_and_ps(eq(a0), eq(a1)), _mm256_and_ps(eq(b0), eq(b1)));
+        if _mm256_movemask_ps(all) != 0xff {
+            return false;
+        }
+        // The lo of ranges 0 1 4 5 | 2 3 6 7, then in order.
+        let order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+        let lo = |v0: __m256, v1: __m256| _mm256_permutevar8x32_ps(_mm256_shuffle_ps::<0b10_00_10_00>(v0, v1), order);
+        // SAFETY: as above.
+        unsafe {
+            _mm256_storeu_ps(oa.as_mut_ptr(), lo(a0, a1));
+            _mm256_storeu_ps(ob.as_mut_ptr(), lo(b0, b1));
+        }
+        true
+    }
 
     /// See `super::blend_soa` (rows and outputs ≥ `n` long, checked there).
     #[inline]
@@ -928,6 +973,37 @@ mod tests {
     use super::*;
     use crate::fluid::grid::Dims;
     use crate::fluid::sample;
+
+    #[test]
+    fn single_valued_ranges_match_the_scalar_test() {
+        // Groups where all, all but one, or none of the 16 ranges are single
+        // values, with ±0, ±∞ and NaN among them.
+        let vals = [0.0f32, -0.0, 1.5, -2.25, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 3e-40];
+        let mut seed = 0x7f4a_7c15u64;
+        for case in 0..4000 {
+            let mut r = || vals[(rng(&mut seed) * vals.len() as f32) as usize % vals.len()];
+            let mut ranges = [[[0.0f32; 2]; LANES]; 2];
+            for f in &mut ranges {
+                for x in f.iter_mut() {
+                    let v = r();
+                    *x = [v, v];
+                }
+            }
+            if case % 4 != 0 {
+                // Break one range (or, when the drawn values are equal and not NaN, none).
+                let (f, p) = (case % 2, (case / 4) % LANES);
+                ranges[f][p][1 - case % 3 % 2] = r();
+            }
+            let want = ranges.iter().all(|f| f.iter().all(|x| x[0] == x[1]));
+            let (mut oa, mut ob) = ([7.0f32; LANES], [7.0f32; LANES]);
+            let got = single_valued8(&ranges[0], &ranges[1], &mut oa, &mut ob);
+            assert_eq!(got, want, "case {case}: {ranges:?}");
+            let expect = |f: usize| if want { ranges[f].map(|x| x[0]) } else { [7.0; LANES] };
+            for (o, e) in [(oa, expect(0)), (ob, expect(1))] {
+                assert_eq!(o.map(f32::to_bits), e.map(f32::to_bits), "case {case}");
+            }
+        }
+    }
 
     /// Deterministic pseudo-random numbers in [0, 1).
     fn rng(seed: &mut u64) -> f32 {
