@@ -53,17 +53,38 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     let n = [d.nx as isize, d.ny as isize, d.nz as isize];
     let mut out = Corners { idx: [0; 8], w: [0.0; 8], valid: 0 };
     let mut sum = 0.0;
-    for c in 0..8 {
-        let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
-        let (i, j, k) = (bx + dx, by + dy, bz + dz);
-        let w = if dx == 1 { tx } else { 1.0 - tx }
-            * if dy == 1 { ty } else { 1.0 - ty }
-            * if dz == 1 { tz } else { 1.0 - tz };
-        if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
-            out.idx[c] = d.idx(i as usize, j as usize, k as usize);
-            out.w[c] = w;
-            out.valid |= 1 << c;
+    let weight = |c: usize| {
+        let (dx, dy, dz) = (c & 1, (c >> 1) & 1, c >> 2);
+        let (wx, wy, wz) = (
+            if dx == 1 { tx } else { 1.0 - tx },
+            if dy == 1 { ty } else { 1.0 - ty },
+            if dz == 1 { tz } else { 1.0 - tz },
+        );
+        wx * wy * wz
+    };
+    if bx >= 0 && by >= 0 && bz >= 0 && bx + 1 < n[0] && by + 1 < n[1] && bz + 1 < n[2] {
+        // Every corner inside (most points): fixed offsets from the base cell,
+        // the same weights and sum, without a bounds test per corner.
+        let base = d.idx(bx as usize, by as usize, bz as usize);
+        let (sy, sz) = (d.nx, d.slab());
+        let off = [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1];
+        for (c, (idx, wc)) in out.idx.iter_mut().zip(&mut out.w).enumerate() {
+            let w = weight(c);
+            (*idx, *wc) = (base + off[c], w);
             sum += w;
+        }
+        out.valid = u8::MAX;
+    } else {
+        for c in 0..8 {
+            let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
+            let (i, j, k) = (bx + dx, by + dy, bz + dz);
+            if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
+                let w = weight(c);
+                out.idx[c] = d.idx(i as usize, j as usize, k as usize);
+                out.w[c] = w;
+                out.valid |= 1 << c;
+                sum += w;
+            }
         }
     }
     if sum <= 0.0 {
@@ -90,6 +111,15 @@ fn div8(w: [f32; 8], s: f32, k: f32) -> [f32; 8] {
 /// `lo..lo + run.len()`).
 #[inline(always)]
 fn scatter(run: &mut [f32], lo: usize, c: &Corners, val: &[f32; 8]) {
+    // All eight corners valid and in the run (the lowest and highest cell
+    // are corners 0 and 7): the same additions in the same order, without
+    // the per-corner tests.
+    if c.valid == u8::MAX && c.idx[0] >= lo && c.idx[7] - lo < run.len() {
+        for (&cell, &x) in c.idx.iter().zip(val) {
+            run[cell - lo] += x;
+        }
+        return;
+    }
     for (q, (&cell, &x)) in c.idx.iter().zip(val).enumerate() {
         if c.valid & (1 << q) != 0 {
             if let Some(o) = cell.checked_sub(lo).and_then(|o| run.get_mut(o)) {
@@ -370,5 +400,69 @@ impl FluidSolver {
     pub fn pending_heat(&self) -> f64 {
         let v = self.domain.scalar_cell_volume() as f64;
         self.heat_src.iter().map(|&t| t as f64).sum::<f64>() * v * (AIR_DENSITY * AIR_CP) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The corner rule per corner, as a plain loop: the reference of
+    /// [`weights`] (whose interior fast path must give the same bits).
+    fn weights_reference(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
+        if !inside(d, h, p) {
+            return None;
+        }
+        let g = p / h - Vec3::splat(0.5);
+        let ((bx, tx), (by, ty), (bz, tz)) = (split(g.x), split(g.y), split(g.z));
+        let n = [d.nx as isize, d.ny as isize, d.nz as isize];
+        let mut out = Corners { idx: [0; 8], w: [0.0; 8], valid: 0 };
+        let mut sum = 0.0;
+        for c in 0..8 {
+            let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
+            let (i, j, k) = (bx + dx, by + dy, bz + dz);
+            let wx = if dx == 1 { tx } else { 1.0 - tx };
+            let wy = if dy == 1 { ty } else { 1.0 - ty };
+            let wz = if dz == 1 { tz } else { 1.0 - tz };
+            if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
+                out.idx[c] = d.idx(i as usize, j as usize, k as usize);
+                out.w[c] = wx * wy * wz;
+                out.valid |= 1 << c;
+                sum += wx * wy * wz;
+            }
+        }
+        (sum > 0.0).then(|| {
+            out.w = div8(out.w, 1.0, sum);
+            out
+        })
+    }
+
+    #[test]
+    fn splat_weights_match_the_per_corner_rule() {
+        // Points everywhere in a small box, most within a cell of a wall or
+        // corner (partial corner sets), and some exactly on cell centres.
+        let (d, h) = (Dims::new(5, 4, 6), 0.1f32);
+        let mut seed = 0x243f_6a88u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let size = Vec3::new(0.5, 0.4, 0.6);
+        for n in 0..20_000 {
+            let mut p = Vec3::new(rnd(), rnd(), rnd()) * size * 1.1 - Vec3::splat(0.02);
+            if n % 7 == 0 {
+                p = (Vec3::new((rnd() * 5.0).floor(), (rnd() * 4.0).floor(), (rnd() * 6.0).floor()) + 0.5) * h;
+            }
+            let (a, b) = (weights(d, h, p), weights_reference(d, h, p));
+            assert_eq!(a.is_some(), b.is_some(), "{p}");
+            if let (Some(a), Some(b)) = (a, b) {
+                assert_eq!(a.valid, b.valid, "{p}");
+                for c in (0..8).filter(|c| a.valid & (1 << c) != 0) {
+                    assert_eq!((a.idx[c], a.w[c].to_bits()), (b.idx[c], b.w[c].to_bits()), "{p}, corner {c}");
+                }
+            }
+        }
     }
 }
