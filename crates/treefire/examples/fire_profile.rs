@@ -18,22 +18,34 @@ use treefire::scene::Scene;
 use treefire::table1::{light_lower_fifth, table1_row, table1_scene};
 use treefire::world::World;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fire_profile: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: fire_profile save PATH [warmup] | run PATH [frames] [threads]";
-    let (mode, path) = match (argv.first(), argv.get(1)) {
-        (Some(m), Some(p)) => (m.as_str(), Path::new(p)),
+    // The mode and the argument count first, before the scene is built.
+    let (mode, path) = match (argv.first().map(String::as_str), argv.get(1)) {
+        (Some(m @ ("save" | "run")), Some(p)) if argv.len() <= if m == "save" { 3 } else { 4 } => (m, Path::new(p)),
         _ => return Err(usage.into()),
     };
-    let number =
-        |i: usize, default: usize| argv.get(i).map(|a| a.parse::<usize>()).transpose().map(|n| n.unwrap_or(default));
+    let number = |i: usize, what: &str, default: usize| -> Result<usize, String> {
+        argv.get(i).map_or(Ok(default), |a| a.parse().map_err(|e| format!("bad {what} `{a}`: {e}\n{usage}")))
+    };
     let row = table1_row("1").ok_or("no Table 1 row for Fig. 1")?;
     let scene = Scene::parse(&table1_scene(row, 1.0), Path::new("<fire_profile>"))?;
     let mut world = World::from_scene(&scene)?.world;
     let dt = world.sim.dt;
     match mode {
         "save" => {
-            let warmup = number(2, 150)?;
+            let warmup = number(2, "warm-up frame count", 150)?;
             light_lower_fifth(&mut world);
             for _ in 0..warmup {
                 world.step(dt);
@@ -42,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!("wrote {} after {warmup} frames", path.display());
         }
         "run" => {
-            let (frames, threads) = (number(2, 2)?, number(3, 1)?);
+            let (frames, threads) = (number(2, "frame count", 2)?, number(3, "thread count", 1)?);
             Checkpoint::read(path)?.restore(&mut world)?;
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
             pool.install(|| {
@@ -61,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .fold(0xcbf2_9ce4_8422_2325u64, |h, x| (h ^ x.to_bits() as u64).wrapping_mul(0x0100_0000_01b3));
             println!("checksum of T, S, u, v, w: {hash:016x}");
         }
-        _ => return Err(usage.into()),
+        _ => unreachable!("mode checked above"),
     }
     Ok(())
 }

@@ -12,12 +12,24 @@
 //! A row is given as three coordinate slices (grid coordinates of the array
 //! the stencil describes, x, y and z) of equal length; rows of any length are
 //! accepted (the last < 8 points take the scalar path).
+//!
+//! Two helpers of the T+S pass work the same way: [`blend_soa`] blends the
+//! `Vec3A` displacement rows into x, y, z component rows (tested against
+//! `trace::blend_row` in `trace`), and [`single_valued8`] is pass 2's test
+//! for groups whose limiter ranges are single values (tested below).
+//! Kernels that read `Vec3A` arrays as packed floats (`blend_soa`,
+//! `face_points8`, `rk2_simd`) rely on glam's SSE2 representation: 16 bytes,
+//! x y z in lanes 0-2 and an initialised fourth lane (not glam's
+//! `scalar-math` layout, whose padding is uninitialised).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use super::advect::selle_limit;
 use super::sample::{lerp8a, min_max8, Stencil};
+
+// The packed-float reads of `Vec3A` (module doc) need its 16-byte layout.
+const _: () = assert!(std::mem::size_of::<Vec3A>() == 16 && std::mem::align_of::<Vec3A>() == 16);
 use glam::Vec3A;
 
 /// Points per SIMD group.
@@ -349,7 +361,8 @@ pub(crate) fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [
     assert!(rows.iter().all(|r| r.len() >= n) && out.iter().all(|o| o.len() >= n));
     #[cfg(target_arch = "x86_64")]
     if simd_enabled() {
-        // SAFETY: AVX2 is present (checked); every row holds ≥ n values (asserted).
+        // SAFETY: AVX2 is present (checked); every row holds ≥ n values
+        // (asserted) of glam's 16-byte SSE2 `Vec3A` (module doc).
         unsafe { avx2::blend_soa(rows, w, n, out) };
         return true;
     }
@@ -369,6 +382,11 @@ pub(crate) fn single_valued8(ba: &[[f32; 2]], bb: &[[f32; 2]], oa: &mut [f32], o
         // SAFETY: AVX2 is present (checked); every slice holds ≥ LANES entries (asserted).
         return unsafe { avx2::single_valued8(ba, bb, oa, ob) };
     }
+    single_valued8_scalar(ba, bb, oa, ob)
+}
+
+/// The scalar path of [`single_valued8`] (same slices, checked there).
+fn single_valued8_scalar(ba: &[[f32; 2]], bb: &[[f32; 2]], oa: &mut [f32], ob: &mut [f32]) -> bool {
     if !ba[..LANES].iter().zip(&bb[..LANES]).all(|(x, y)| x[0] == x[1] && y[0] == y[1]) {
         return false;
     }
@@ -388,7 +406,7 @@ mod avx2 {
 
     /// See `super::single_valued8` (slices ≥ `LANES` long, checked there).
     #[inline]
-    #[target_feature(enable = "avx2,fma")]
+    #[target_feature(enable = "avx2")]
     pub(super) unsafe fn single_valued8(ba: &[[f32; 2]], bb: &[[f32; 2]], oa: &mut [f32], ob: &mut [f32]) -> bool {
         // SAFETY: each range slice holds 2·LANES floats, each output LANES (caller).
         let ld = |b: &[[f32; 2]], h: usize| unsafe { _mm256_loadu_ps(b.as_ptr().cast::<f32>().add(LANES * h)) };
@@ -412,7 +430,7 @@ mod avx2 {
 
     /// See `super::blend_soa` (rows and outputs ≥ `n` long, checked there).
     #[inline]
-    #[target_feature(enable = "avx2,fma")]
+    #[target_feature(enable = "avx2")]
     pub(super) unsafe fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [f32]; 3]) {
         let wv = w.map(|x| _mm256_set1_ps(x));
         // Lanes of a shuffled component hold cells 0 2 4 6 | 1 3 5 7.
@@ -976,31 +994,39 @@ mod tests {
 
     #[test]
     fn single_valued_ranges_match_the_scalar_test() {
-        // Groups where all, all but one, or none of the 16 ranges are single
-        // values, with ±0, ±∞ and NaN among them.
+        // Groups where all 16 ranges are single values, where one range is
+        // redrawn (then usually not single), and where every range is drawn
+        // freely (mostly not); ±0, ±∞ and NaN among the values. Both paths
+        // are compared with the rule; the AVX2 one only where the CPU has it.
+        let simd = avx2_present();
         let vals = [0.0f32, -0.0, 1.5, -2.25, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 3e-40];
         let mut seed = 0x7f4a_7c15u64;
-        for case in 0..4000 {
+        for case in 0..6000 {
             let mut r = || vals[(rng(&mut seed) * vals.len() as f32) as usize % vals.len()];
             let mut ranges = [[[0.0f32; 2]; LANES]; 2];
             for f in &mut ranges {
                 for x in f.iter_mut() {
                     let v = r();
-                    *x = [v, v];
+                    *x = if case % 3 == 2 { [v, r()] } else { [v, v] };
                 }
             }
-            if case % 4 != 0 {
-                // Break one range (or, when the drawn values are equal and not NaN, none).
-                let (f, p) = (case % 2, (case / 4) % LANES);
-                ranges[f][p][1 - case % 3 % 2] = r();
+            if case % 3 == 1 {
+                let (field, cell, end) = (case % 2, (case / 3) % LANES, (case / 6) % 2);
+                ranges[field][cell][end] = r();
             }
             let want = ranges.iter().all(|f| f.iter().all(|x| x[0] == x[1]));
-            let (mut oa, mut ob) = ([7.0f32; LANES], [7.0f32; LANES]);
-            let got = single_valued8(&ranges[0], &ranges[1], &mut oa, &mut ob);
-            assert_eq!(got, want, "case {case}: {ranges:?}");
             let expect = |f: usize| if want { ranges[f].map(|x| x[0]) } else { [7.0; LANES] };
-            for (o, e) in [(oa, expect(0)), (ob, expect(1))] {
-                assert_eq!(o.map(f32::to_bits), e.map(f32::to_bits), "case {case}");
+            type Shortcut = fn(&[[f32; 2]], &[[f32; 2]], &mut [f32], &mut [f32]) -> bool;
+            let mut paths: Vec<(&str, Shortcut)> = vec![("scalar", single_valued8_scalar)];
+            if simd {
+                paths.push(("dispatch", single_valued8));
+            }
+            for (name, f) in paths {
+                let (mut oa, mut ob) = ([7.0f32; LANES], [7.0f32; LANES]);
+                assert_eq!(f(&ranges[0], &ranges[1], &mut oa, &mut ob), want, "{name}, case {case}: {ranges:?}");
+                for (o, e) in [(oa, expect(0)), (ob, expect(1))] {
+                    assert_eq!(o.map(f32::to_bits), e.map(f32::to_bits), "{name}, case {case}");
+                }
             }
         }
     }

@@ -149,9 +149,10 @@ impl TileActivity {
             tab.extend((0..vn[a]).map(|n| ((((n as f32 + 0.5) * c - off[a]).max(0.0) as usize) / TILE).min(tn[a] - 1)));
         }
         let [tx, ty, tz] = &self.node_tile;
-        // One tile slab per task: the nodes of slab tk are the planes kc with
-        // tz[kc] = tk (the table does not decrease), so each task writes its
-        // own slab of `speed`; a per-tile maximum does not depend on the order.
+        // One tile slab per task: every plane kc belongs to exactly one slab
+        // (tz[kc]), so each task writes only its slab of `speed`, visiting
+        // its nodes in the serial kc → jc → i order (the same values, also
+        // which NaN is kept).
         speed.par_chunks_mut(t.slab()).enumerate().for_each(|(tk, sp)| {
             for kc in (0..vd.nz).filter(|&kc| tz[kc] == tk) {
                 for jc in 0..vd.ny {
@@ -402,21 +403,19 @@ fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn mark_quiet_slab(a: &[f32], b: &[f32], d: Dims, t: Dims, tk: usize, la: i32, lb: i32, qs: &mut [u8]) {
-    {
-        qs.fill(1);
-        for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
-            for j in 0..d.ny {
-                let r0 = d.idx(0, j, k);
-                let (ra, rb) = (&a[r0..r0 + d.nx], &b[r0..r0 + d.nx]);
-                let q = &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)];
-                // Whole tile segments as fixed-size arrays (the loop vectorises).
-                let ((fa, rest_a), (fb, rest_b)) = (ra.as_chunks::<TILE>(), rb.as_chunks::<TILE>());
-                for ((q, ca), cb) in q.iter_mut().zip(fa).zip(fb) {
-                    *q &= u8::from(!seg_loud(ca, cb, la, lb));
-                }
-                if !rest_a.is_empty() {
-                    q[fa.len()] &= u8::from(!seg_loud(rest_a, rest_b, la, lb));
-                }
+    qs.fill(1);
+    for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
+        for j in 0..d.ny {
+            let r0 = d.idx(0, j, k);
+            let (ra, rb) = (&a[r0..r0 + d.nx], &b[r0..r0 + d.nx]);
+            let q = &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)];
+            // Whole tile segments as fixed-size arrays (the loop vectorises).
+            let ((fa, rest_a), (fb, rest_b)) = (ra.as_chunks::<TILE>(), rb.as_chunks::<TILE>());
+            for ((q, ca), cb) in q.iter_mut().zip(fa).zip(fb) {
+                *q &= u8::from(!seg_loud(ca, cb, la, lb));
+            }
+            if !rest_a.is_empty() {
+                q[fa.len()] &= u8::from(!seg_loud(rest_a, rest_b, la, lb));
             }
         }
     }
