@@ -4,9 +4,12 @@
 //! 1. eight cells at a time (x, y, z in separate 256-bit vectors, from a
 //!    transpose of the `Vec3A` velocities): the midpoints g ∓ ½s·u(c), their
 //!    clamp, truncation, base index and fractions, stored per sample;
-//! 2. per sample, with the corner addresses known: the eight `Vec3A` corners
-//!    (16-byte loads) and the seven lerps a + (b − a)·t of `sample::lerp8v`,
-//!    in its order, as sub, mul, add (no FMA), then the scale by s.
+//! 2. per cell, with the corner addresses known: the eight `Vec3A` corners
+//!    of the backward and the forward sample (16-byte loads into the two
+//!    halves of a 256-bit register) and the seven lerps a + (b − a)·t of
+//!    `sample::lerp8v`, in its order, as sub, mul, add (no FMA), then the
+//!    scale by s: both samples per instruction (session 8; one 128-bit
+//!    register per sample before).
 //!
 //! The split is what makes it fast on Zen 1: computing each cell's chain
 //! velocity → position → index → corner loads → lerps in one go kept the
@@ -82,18 +85,16 @@ mod avx2 {
         stride: [__m256i; 2],
     }
 
-    /// `a + (b − a)·t` (`lerp8v`'s lerp).
+    /// `lerp8v` of the corners of two samples at once, the backward one
+    /// (corners at `pb + off[c]` in `Vec3A`s, fractions `tb`) in the low 128
+    /// bits and the forward one (`pf`, `tf`) in the high: its seven lerps
+    /// a + (b − a)·t in its order, as sub, mul, add.
     #[inline(always)]
-    unsafe fn lerp(a: __m128, b: __m128, t: __m128) -> __m128 {
-        _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), t))
-    }
-
-    /// `lerp8v` of the corners at `p + off[c]` (in `Vec3A`s) at fractions
-    /// `(tx, ty, tz)`, each broadcast to all lanes.
-    #[inline(always)]
-    unsafe fn lerp8(p: *const f32, off: &[usize; 8], tx: f32, ty: f32, tz: f32) -> __m128 {
-        let c = |o: usize| _mm_load_ps(p.add(4 * o));
-        let (tx, ty, tz) = (_mm_set1_ps(tx), _mm_set1_ps(ty), _mm_set1_ps(tz));
+    unsafe fn lerp8_pair(pb: *const f32, pf: *const f32, off: &[usize; 8], tb: [f32; 3], tf: [f32; 3]) -> __m256 {
+        let c = |o: usize| _mm256_loadu2_m128(pf.add(4 * o), pb.add(4 * o));
+        let t = |a: usize| _mm256_setr_m128(_mm_set1_ps(tb[a]), _mm_set1_ps(tf[a]));
+        let lerp = |a: __m256, b: __m256, t: __m256| _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), t));
+        let (tx, ty, tz) = (t(0), t(1), t(2));
         let x00 = lerp(c(off[0]), c(off[1]), tx);
         let x10 = lerp(c(off[2]), c(off[3]), tx);
         let x01 = lerp(c(off[4]), c(off[5]), tx);
@@ -147,7 +148,7 @@ mod avx2 {
             _mm_setr_epi32(bmax[0] as i32, bmax[1] as i32, bmax[2] as i32, 0),
         );
         let half = 0.5 * s;
-        let (half4, half8, s4) = (_mm_set1_ps(half), _mm256_set1_ps(half), _mm_set1_ps(s));
+        let (half4, half8, s8) = (_mm_set1_ps(half), _mm256_set1_ps(half), _mm256_set1_ps(s));
         let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         let v = vel.as_ptr() as *const f32;
         let u = vel.as_ptr().add(k * sl) as *const f32;
@@ -202,10 +203,10 @@ mod avx2 {
                 let (q, [tb, tf]) = (&bt.q, &bt.t);
                 for c in 0..m {
                     let (qb, qf) = (v.add(4 * q[0][c] as usize), v.add(4 * q[1][c] as usize));
-                    let rb = _mm_mul_ps(s4, lerp8(qb, &off, tb[0][c], tb[1][c], tb[2][c]));
-                    let rf = _mm_mul_ps(s4, lerp8(qf, &off, tf[0][c], tf[1][c], tf[2][c]));
-                    _mm_store_ps(bp.add(4 * (row + i0 + c)), rb);
-                    _mm_store_ps(fp.add(4 * (row + i0 + c)), rf);
+                    let (sb, sf) = ([tb[0][c], tb[1][c], tb[2][c]], [tf[0][c], tf[1][c], tf[2][c]]);
+                    let r = _mm256_mul_ps(s8, lerp8_pair(qb, qf, &off, sb, sf));
+                    _mm_store_ps(bp.add(4 * (row + i0 + c)), _mm256_castps256_ps128(r));
+                    _mm_store_ps(fp.add(4 * (row + i0 + c)), _mm256_extractf128_ps::<1>(r));
                 }
             }
         }
