@@ -60,8 +60,17 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             pool.install(|| {
                 for f in 0..frames {
                     world.step(dt);
-                    let ts = world.fluid.timings().advect_scalars.as_secs_f64() * 1e3;
-                    println!("frame {f}: TF {:.2} ms, T+S {ts:.2} ms", world.timings.fire_ms);
+                    let t = world.fluid.timings();
+                    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+                    println!(
+                        "frame {f}: TF {:.2} ms: vel {:.2}, forces {:.2}, project {:.2}, T+S {:.2}, diffuse {:.2}",
+                        world.timings.fire_ms,
+                        ms(t.advect_velocity),
+                        ms(t.forces),
+                        ms(t.project),
+                        ms(t.advect_scalars),
+                        ms(t.diffuse_cool)
+                    );
                 }
             });
             let fl = &world.fluid;

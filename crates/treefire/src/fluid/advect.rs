@@ -110,6 +110,17 @@ pub struct AdvectScratch {
     pub fused: bool,
     /// Whether the last [`advect_pair`] ran fused.
     last_fused: bool,
+    /// [`advect_pair`] computes the RK2 displacements on every trace row, not
+    /// only on those its active tiles read, so that they can be handed to
+    /// the next velocity advection ([`Self::hand_traces_to`]).
+    pub all_trace_rows: bool,
+    /// `back` and `fwd` already hold the RK2 displacements the next
+    /// [`advect_velocity`] would compute, on every trace row (set by
+    /// [`Self::hand_traces_to`]; that advection uses them and clears it).
+    traces_ready: bool,
+    /// Largest speed of the centred velocity the displacements in `back` and
+    /// `fwd` were traced with, m s⁻¹ (NaN: unknown).
+    trace_vmax: f32,
 }
 
 /// Largest slab ring of the fused pass (slabs).
@@ -246,6 +257,9 @@ impl AdvectScratch {
             rings: Vec::new(),
             fused: fused_default(),
             last_fused: false,
+            all_trace_rows: false,
+            traces_ready: false,
+            trace_vmax: f32::NAN,
         }
     }
 
@@ -258,6 +272,49 @@ impl AdvectScratch {
     /// The activity tiles of the last [`advect_pair`] (`None` without tiles).
     pub fn activity(&self) -> Option<&TileActivity> {
         self.tiles.as_ref()
+    }
+
+    /// Gives this scratch's RK2 displacements of the last [`advect_pair`] to
+    /// `next`, the scratch of an [`advect_velocity`] that would trace the
+    /// same centred velocity over the same dt (the fire step: the velocity
+    /// the scalars were traced with is the next step's velocity, unless an
+    /// emitter or a caller changes it in between). Requires
+    /// [`Self::all_trace_rows`] in the last pass; the buffers are swapped, not
+    /// copied, and `next` skips its RK2 evaluation once. The caller answers
+    /// for the velocity and dt being the same; [`Self::drop_traces`] takes
+    /// the hand-over back.
+    pub fn hand_traces_to(&mut self, next: &mut AdvectScratch) {
+        assert!(self.all_trace_rows, "hand_traces_to needs all_trace_rows in the last pass");
+        std::mem::swap(&mut self.back, &mut next.back);
+        std::mem::swap(&mut self.fwd, &mut next.fwd);
+        next.traces_ready = true;
+        next.trace_vmax = self.trace_vmax;
+    }
+
+    /// Largest speed of the centred velocity that the handed-over
+    /// displacements were traced with (from the activity tiles' node scan),
+    /// m s⁻¹; NaN when unknown.
+    pub fn traces_max_speed(&self) -> f32 {
+        self.trace_vmax
+    }
+
+    /// Recomputes the handed-over displacements on the trace rows (j, k)
+    /// with `rows[j + ny·k] != 0`, for a velocity `tv` that differs from the
+    /// traced one only where those rows' RK2 stencils read (the caller's
+    /// bound); the other rows keep their values.
+    pub fn refresh_traces(&mut self, tv: TraceVelocity, dt: f32, rows: &[u8]) {
+        rk2_displacements_rows(tv, dt, &mut self.back, &mut self.fwd, Some(rows));
+    }
+
+    /// Forgets displacements handed over by [`Self::hand_traces_to`] (the
+    /// velocity changed): the next [`advect_velocity`] computes its own.
+    pub fn drop_traces(&mut self) {
+        self.traces_ready = false;
+    }
+
+    /// Whether displacements were handed over and not used or dropped yet.
+    pub fn traces_ready(&self) -> bool {
+        self.traces_ready
     }
 
     /// Scratch for [`advect_velocity`] on a velocity grid of `dims` cells.
@@ -405,16 +462,22 @@ fn advect_pair_impl<const Z: bool>(
     let (act, dirty) = match &mut s.tiles {
         Some(t) if Z && t.fits(d) => {
             t.mark(a, b, d, lay.h, Vec3A::from(lay.offset), tv.vel, td, tv.dx, dt, eps);
+            s.trace_vmax = t.max_speed();
             (Some(&t.active[..]), Some(&mut t.hat_dirty))
         }
-        _ => (None, None),
+        _ => {
+            s.trace_vmax = f32::NAN;
+            (None, None)
+        }
     };
     let dirty_old = dirty.as_deref().map(|v| &v[..]);
-    // RK2 displacements, only on the trace rows that active tiles interpolate from.
+    // RK2 displacements, only on the trace rows that active tiles interpolate
+    // from (every row when they are handed on to the velocity advection).
     match act {
         Some(active) => {
             need_rows(&lay, &tv, tiles, active, &mut s.need);
-            rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, Some(&s.need));
+            let need = (!s.all_trace_rows).then_some(&s.need[..]);
+            rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, need);
         }
         None => rk2_displacements(tv, dt, &mut s.back, &mut s.fwd),
     }
@@ -852,7 +915,9 @@ pub fn advect_velocity(
     if s.hat[0].len() < faces {
         s.hat[0].resize(faces, 0.0);
     }
-    rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, vt.map(|v| v.trace_rows()));
+    if !std::mem::take(&mut s.traces_ready) {
+        rk2_displacements_rows(tv, dt, &mut s.back, &mut s.fwd, vt.map(|v| v.trace_rows()));
+    }
     // φ̂ of field a is overwritten here: a later tiled pass must refill it.
     if let Some(t) = &mut s.tiles {
         t.hat_dirty.fill(1);

@@ -292,11 +292,59 @@ fn for_box(dims: super::grid::Dims, h: f32, offset: Vec3, lo: Vec3, hi: Vec3, mu
     }
 }
 
-/// Applies every active emitter at time `t` over the step `dt`.
-pub fn apply_emitters(emitters: &[Emitter], t: f32, dt: f32, g: EmitterTargets) {
+/// A box of velocity cells `lo..hi` per axis (cell indices).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CellBox {
+    /// First cell per axis.
+    pub lo: [usize; 3],
+    /// One past the last cell per axis.
+    pub hi: [usize; 3],
+}
+
+impl CellBox {
+    /// The smallest box holding both (an empty box adds nothing).
+    pub fn union(self, o: CellBox) -> CellBox {
+        let empty = |b: &CellBox| (0..3).any(|a| b.lo[a] >= b.hi[a]);
+        match (empty(&self), empty(&o)) {
+            (true, _) => o,
+            (_, true) => self,
+            _ => CellBox {
+                lo: [0, 1, 2].map(|a| self.lo[a].min(o.lo[a])),
+                hi: [0, 1, 2].map(|a| self.hi[a].max(o.hi[a])),
+            },
+        }
+    }
+}
+
+/// The faces of `axis` that [`for_box`] visits for the box [lo, hi], as the
+/// box of velocity cells that have one of them as a face.
+fn face_cells(dom: &super::grid::FluidDomain, axis: usize, offset: Vec3, lo: Vec3, hi: Vec3) -> CellBox {
+    let (fd, h) = (dom.face_dims(axis), dom.dx);
+    let r = [
+        range(lo.x, hi.x, h, offset.x, fd.nx),
+        range(lo.y, hi.y, h, offset.y, fd.ny),
+        range(lo.z, hi.z, h, offset.z, fd.nz),
+    ];
+    let n = [dom.dims.nx, dom.dims.ny, dom.dims.nz];
+    let mut b = CellBox { lo: [0; 3], hi: [0; 3] };
+    for a in 0..3 {
+        // Face i of `axis` lies between cells i − 1 and i.
+        let start = if a == axis { r[a].start.saturating_sub(1) } else { r[a].start };
+        b.lo[a] = start.min(n[a]);
+        b.hi[a] = r[a].end.min(n[a]).max(b.lo[a]);
+    }
+    b
+}
+
+/// Applies every active emitter at time `t` over the step `dt`. Returns the
+/// box of velocity cells whose faces one of them may have written (fire jets
+/// and wind; `None` when no velocity was written).
+pub fn apply_emitters(emitters: &[Emitter], t: f32, dt: f32, g: EmitterTargets) -> Option<CellBox> {
     let dom = g.domain;
     let (sd, sh) = (dom.scalar_dims(), dom.scalar_dx());
     let half = Vec3::splat(0.5);
+    let mut touched: Option<CellBox> = None;
+    let mut touch = |b: CellBox| touched = Some(touched.map_or(b, |t| t.union(b)));
     for e in emitters.iter().filter(|e| e.active(t)) {
         match e {
             Emitter::Fire(f) => {
@@ -310,7 +358,9 @@ pub fn apply_emitters(emitters: &[Emitter], t: f32, dt: f32, g: EmitterTargets) 
                     }
                 });
                 let vd = dom.face_dims(1);
-                for_box(vd, dom.dx, Vec3::new(0.5, 0.0, 0.5), c - r, c + r, |q, p| {
+                let off = Vec3::new(0.5, 0.0, 0.5);
+                touch(face_cells(dom, 1, off, c - r, c + r));
+                for_box(vd, dom.dx, off, c - r, c + r, |q, p| {
                     if (p - c).length_squared() <= f.radius * f.radius {
                         g.vel.v[q] = g.vel.v[q].max(f.speed);
                     }
@@ -322,6 +372,7 @@ pub fn apply_emitters(emitters: &[Emitter], t: f32, dt: f32, g: EmitterTargets) 
                 for axis in 0..3 {
                     let mut off = half;
                     off[axis] = 0.0;
+                    touch(face_cells(dom, axis, off, c - w.half_size, c + w.half_size));
                     let comp = g.vel.component_mut(axis);
                     for_box(dom.face_dims(axis), dom.dx, off, c - w.half_size, c + w.half_size, |q, _| {
                         comp[q] = target[axis];
@@ -335,6 +386,7 @@ pub fn apply_emitters(emitters: &[Emitter], t: f32, dt: f32, g: EmitterTargets) 
             }
         }
     }
+    touched
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use super::advect::{advect_pair, advect_velocity, AdvectScratch, Layout, TraceVelocity};
-use super::emitter::{apply_emitters, Emitter, EmitterTargets};
+use super::emitter::{apply_emitters, CellBox, Emitter, EmitterTargets};
 use super::forces::{add_forces, downsample_pair, EddyTarget, ForceCoefficients, ForceScratch};
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
@@ -13,7 +13,7 @@ use super::tiles::{TileActivity, VelocityTiles};
 use super::turbulence::{
     eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, inv_ambient_kelvin, EddyFields, EddyModel, EddyPass,
 };
-use super::velocity::{all_finite, centre_velocity, divergence, rms, MacVelocity};
+use super::velocity::{all_finite, centre_velocity, centre_velocity_rows, divergence, rms, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
 
@@ -83,6 +83,14 @@ pub struct FluidSolver {
     pub(super) splat_hot: Vec<u32>,
     /// Clock of the stage timings (`None`: wall clock).
     stage_clock: Option<fn() -> Duration>,
+    /// The dt (bits) of the RK2 displacements the last scalar advection
+    /// handed to `vel_scratch`; see [`Self::advect_velocity`].
+    traces_dt: u32,
+    /// The velocity cells whose faces this step's emitters wrote.
+    vel_touched: Option<CellBox>,
+    /// Per velocity row (j, k): 1 when its handed-over RK2 displacements
+    /// must be recomputed (`vel_touched`).
+    trace_rows: Vec<u8>,
 }
 
 /// A stage's start on the solver's clock.
@@ -143,6 +151,9 @@ impl FluidSolver {
             timings: StageTimings::default(),
             splat_hot: Vec::new(),
             stage_clock: None,
+            traces_dt: 0,
+            vel_touched: None,
+            trace_rows: vec![0; d.ny * d.nz],
         })
     }
 
@@ -212,7 +223,7 @@ impl FluidSolver {
             vel: &mut self.vel,
             ambient: self.ambient,
         };
-        apply_emitters(&self.emitters, self.time, dt, targets);
+        self.vel_touched = apply_emitters(&self.emitters, self.time, dt, targets);
     }
 
     fn trace_velocity(&self) -> TraceVelocity<'_> {
@@ -241,7 +252,25 @@ impl FluidSolver {
     /// T and S are averaged to the velocity cells first (the forces use them;
     /// they do not change before the forces), and with active tiles the
     /// velocity tiles are marked from them and the velocity.
+    ///
+    /// The velocity is usually the one the last step's scalar advection
+    /// traced (nothing but a fire jet, wind or a caller changes it in
+    /// between). That advection then computed the centred velocity and the
+    /// RK2 displacements on every trace row and handed them over
+    /// (`AdvectScratch::hand_traces_to`), so both are used as they are: the
+    /// same values, computed once. Where this step's emitters wrote faces
+    /// (a box of cells), only the rows whose RK2 stencils can reach that box
+    /// are recomputed (`refresh_handed_traces`). A caller that writes the
+    /// velocity drops the hand-over, and so does another dt.
     fn advect_velocity(&mut self, dt: f32) {
+        if self.vel_scratch.traces_ready() && self.traces_dt != dt.to_bits() {
+            self.vel_scratch.drop_traces();
+        }
+        if let Some(b) = self.vel_touched.take() {
+            if self.vel_scratch.traces_ready() && !self.refresh_handed_traces(b, dt) {
+                self.vel_scratch.drop_traces();
+            }
+        }
         let (d, dx) = (self.domain.dims, self.domain.dx);
         let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
         downsample_pair([&self.temp, &self.smoke], self.domain.scalar_dims(), self.domain.upsample, coarse, d);
@@ -254,10 +283,43 @@ impl FluidSolver {
             self.vel_tiles.mark([&v.u, &v.v, &v.w], coarse, d, dx, dt, eps);
         }
         let vt = on.then_some(&self.vel_tiles);
-        centre_velocity(&self.vel, d, &mut self.centred);
+        if !self.vel_scratch.traces_ready() {
+            centre_velocity(&self.vel, d, &mut self.centred);
+        }
         let tv = TraceVelocity::new(&self.centred, d, dx);
         advect_velocity(tv, dt, &self.vel, &mut self.vel_out, &mut self.vel_scratch, vt);
         std::mem::swap(&mut self.vel, &mut self.vel_out);
+    }
+
+    /// Brings the handed-over centred velocity and RK2 displacements up to
+    /// date after the emitters wrote the faces of the cells `b`: the centred
+    /// velocity of the rows through `b`, then the displacements of every row
+    /// whose RK2 stencil can read one of those cells. A displacement at cell
+    /// c reads u(c) and the eight cells around c ∓ ½dt·u(c), so it can only
+    /// change within ½dt·V/dx + 1 cells of `b` (V the largest speed before,
+    /// from the scalar pass's node scan, or in the recomputed rows); one cell
+    /// more covers round-off. False when V is unknown or not finite (the
+    /// caller then computes everything).
+    fn refresh_handed_traces(&mut self, b: CellBox, dt: f32) -> bool {
+        let (d, dx) = (self.domain.dims, self.domain.dx);
+        let before = self.vel_scratch.traces_max_speed();
+        let now = centre_velocity_rows(&self.vel, d, b.lo[1]..b.hi[1], b.lo[2]..b.hi[2], &mut self.centred);
+        let v = before.max(now);
+        let reach = 0.5 * dt.abs() * v / dx;
+        if !(before.is_finite() && now.is_finite() && reach.is_finite() && reach < d.ny.max(d.nz) as f32) {
+            return false;
+        }
+        let r = reach.ceil() as usize + 2;
+        let (j0, j1) = (b.lo[1].saturating_sub(r), (b.hi[1] + r).min(d.ny));
+        let (k0, k1) = (b.lo[2].saturating_sub(r), (b.hi[2] + r).min(d.nz));
+        for (k, rows) in self.trace_rows[..d.ny * d.nz].chunks_exact_mut(d.ny).enumerate() {
+            for (j, f) in rows.iter_mut().enumerate() {
+                *f = u8::from((k0..k1).contains(&k) && (j0..j1).contains(&j));
+            }
+        }
+        let tv = TraceVelocity::new(&self.centred, d, dx);
+        self.vel_scratch.refresh_traces(tv, dt, &self.trace_rows);
+        true
     }
 
     fn add_forces(&mut self, dt: f32) {
@@ -310,6 +372,10 @@ impl FluidSolver {
         let tv = TraceVelocity::new(&self.centred, self.domain.dims, self.domain.dx);
         let p = &self.params;
         self.scalar_scratch.quiet_eps = if p.sparse { [p.sparse_temperature, p.sparse_smoke] } else { [0.0; 2] };
+        // Without velocity tiles the next velocity advection traces every
+        // row with this same centred velocity: hand it these displacements.
+        let hand_on = !self.velocity_tiles_on();
+        self.scalar_scratch.all_trace_rows = hand_on;
         advect_pair(
             tv,
             lay,
@@ -321,6 +387,12 @@ impl FluidSolver {
             &mut self.scalar_scratch,
             true,
         );
+        if hand_on {
+            self.scalar_scratch.hand_traces_to(&mut self.vel_scratch);
+            self.traces_dt = dt.to_bits();
+        } else {
+            self.vel_scratch.drop_traces();
+        }
         std::mem::swap(&mut self.temp, &mut self.temp_tmp);
         std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);
     }
@@ -464,6 +536,7 @@ impl FluidSolver {
     }
     /// Mutable MAC velocity (for initial conditions).
     pub fn velocity_mut(&mut self) -> &mut MacVelocity {
+        self.vel_scratch.drop_traces();
         &mut self.vel
     }
     /// Projects the current velocity with the configured solver on the whole
@@ -474,6 +547,7 @@ impl FluidSolver {
             jacobi_iterations: self.params.jacobi_iterations,
             multigrid_cycles: self.params.multigrid_cycles,
         };
+        self.vel_scratch.drop_traces();
         self.projection.project(&mut self.vel, self.domain.dx, s);
     }
     /// RMS of the discrete divergence of the current velocity, s⁻¹.
@@ -507,4 +581,75 @@ fn diffusion_rows<'a>(
     let act = activity?;
     act.rows_near_active(sd, substeps as usize, rows);
     Some(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::emitter::{FireEmitter, WindEmitter};
+
+    /// A fast plume with a fire jet and a gust of wind that ends mid-run, on
+    /// a non-cubic grid (32 cells on the longest side).
+    fn solver() -> FluidSolver {
+        let p = FluidParams { velocity_resolution: 32, ..Default::default() };
+        let domain = FluidDomain::explicit(Vec3::new(-1.0, 0.0, -0.8), Vec3::new(2.0, 2.0, 1.5), &p).unwrap();
+        let fire = Emitter::Fire(FireEmitter {
+            position: Vec3::new(0.1, 0.25, -0.05),
+            radius: 0.2,
+            temperature: 1100.0,
+            speed: 4.0,
+            smoke_rate: 1.0,
+            start: 0.0,
+            end: 1e9,
+        });
+        let wind = Emitter::Wind(WindEmitter {
+            position: Vec3::new(-0.9, 1.0, 0.0),
+            half_size: Vec3::new(0.2, 0.3, 0.3),
+            direction: Vec3::new(1.0, 0.2, 0.1),
+            speed: 6.0,
+            start: 0.3,
+            end: 0.9,
+        });
+        FluidSolver::new(domain, &p, &SimulationParams::default(), vec![fire, wind]).unwrap()
+    }
+
+    fn bits(s: &FluidSolver) -> Vec<u32> {
+        let v = s.velocity();
+        [s.temperature_excess(), s.smoke(), &v.u[..], &v.v[..], &v.w[..]]
+            .iter()
+            .flat_map(|f| f.iter().map(|x| x.to_bits()))
+            .collect()
+    }
+
+    #[test]
+    fn handed_traces_give_the_same_step_as_fresh_ones() {
+        let (mut handed, mut fresh) = (solver(), solver());
+        let mut refreshed = 0;
+        for n in 0..50 {
+            // Another dt for a few steps: the hand-over must be dropped.
+            let dt = if (20..23).contains(&n) { 0.02 } else { 0.03 };
+            refreshed += usize::from(handed.vel_scratch.traces_ready());
+            handed.step(dt);
+            fresh.vel_scratch.drop_traces();
+            fresh.step(dt);
+            assert!(bits(&handed) == bits(&fresh), "step {n}: handed-over traces changed the result");
+        }
+        // Every step but the first and the dt changes had a hand-over (the
+        // jet writes faces every step, so each was a partial refresh).
+        assert!(refreshed >= 45, "only {refreshed} steps used handed-over traces");
+        let t_max = handed.temperature_excess().iter().fold(0.0f32, |m, &v| m.max(v));
+        assert!(t_max > 100.0, "no plume: max ΔT {t_max}");
+    }
+
+    #[test]
+    fn a_written_velocity_drops_the_hand_over() {
+        let mut s = solver();
+        s.step(0.03);
+        assert!(s.vel_scratch.traces_ready());
+        s.velocity_mut().u[5] += 1.0;
+        assert!(!s.vel_scratch.traces_ready());
+        s.step(0.03);
+        s.project_now();
+        assert!(!s.vel_scratch.traces_ready());
+    }
 }

@@ -55,6 +55,8 @@ pub struct TileActivity {
     tmp: Vec<f32>,
     /// Tile index of each velocity node along x, y, z (refilled per call).
     node_tile: [Vec<usize>; 3],
+    /// Largest node speed of the last [`Self::mark`], m s⁻¹ (NaN if a speed was NaN).
+    vmax: f32,
 }
 
 /// Tile dims of a grid of `d` samples.
@@ -77,6 +79,7 @@ impl TileActivity {
             speed: vec![0.0; n],
             tmp: vec![0.0; n],
             node_tile: [Vec::new(), Vec::new(), Vec::new()],
+            vmax: f32::NAN,
         }
     }
 
@@ -133,6 +136,12 @@ impl TileActivity {
         });
     }
 
+    /// The largest speed of the velocity nodes the last [`Self::mark`] traced
+    /// with, m s⁻¹ (NaN before the first, or if a speed was NaN).
+    pub fn max_speed(&self) -> f32 {
+        self.vmax
+    }
+
     /// Fills `reach` with the per-tile bound of the module doc.
     #[allow(clippy::too_many_arguments)]
     fn local_reach(&mut self, h: f32, offset: Vec3A, vel: &[Vec3A], vd: Dims, dx: f32, dt: f32) {
@@ -169,6 +178,7 @@ impl TileActivity {
             }
         });
         let vmax = speed.iter().fold(0.0f32, |m, &s| if s > m || s.is_nan() { s } else { m }).sqrt();
+        self.vmax = vmax;
         let r1 = (0.5 * dt.abs() * vmax / dx + 2.0) * c / TILE as f32;
         if !r1.is_finite() {
             self.reach.fill(FAR);

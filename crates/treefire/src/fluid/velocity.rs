@@ -89,6 +89,34 @@ pub fn centre_velocity(vel: &MacVelocity, d: Dims, out: &mut [glam::Vec3A]) {
     });
 }
 
+/// [`centre_velocity`] on the cell rows (j, k) with j in `rows_y` and k in
+/// `rows_z` only (the same values there; other cells are left as they are).
+/// Returns the largest speed of the recomputed cells (NaN if one is NaN).
+pub fn centre_velocity_rows(
+    vel: &MacVelocity,
+    d: Dims,
+    rows_y: std::ops::Range<usize>,
+    rows_z: std::ops::Range<usize>,
+    out: &mut [glam::Vec3A],
+) -> f32 {
+    let mut m2 = 0.0f32;
+    for k in rows_z.start..rows_z.end.min(d.nz) {
+        for j in rows_y.start..rows_y.end.min(d.ny) {
+            let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
+            let row = &mut out[d.idx(0, j, k)..d.idx(0, j, k) + d.nx];
+            for i in 0..d.nx {
+                let c = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
+                let s = c.length_squared();
+                if s > m2 || s.is_nan() {
+                    m2 = s;
+                }
+                row[i] = c;
+            }
+        }
+    }
+    m2.sqrt()
+}
+
 /// Discrete divergence ∇·u per cell, s⁻¹: (u_{i+1} − u_i + v_{j+1} − v_j + w_{k+1} − w_k)/dx.
 pub fn divergence(vel: &MacVelocity, d: Dims, dx: f32, out: &mut [f32]) {
     let inv = 1.0 / dx;

@@ -12,6 +12,8 @@ impl FluidSolver {
     /// not walked.
     pub(crate) fn visit_state(&mut self, v: &mut dyn StateVisitor, p: &str) {
         let n = |s: &str| format!("{p}.{s}");
+        // A restore may write the velocity: the next step traces afresh.
+        self.vel_scratch.drop_traces();
         visit_f32(v, &n("time"), &mut self.time);
         for (name, vel) in [("vel", &mut self.vel), ("vel_out", &mut self.vel_out)] {
             v.f32s(&n(&format!("{name}.u")), &mut vel.u);
