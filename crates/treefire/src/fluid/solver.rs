@@ -71,8 +71,8 @@ pub struct FluidSolver {
     /// Velocity tiles of the last step (used when `params.sparse`).
     vel_tiles: VelocityTiles,
     zero_row: Vec<f32>,
-    /// Per scalar row (j, k): 1 when the diffusion must compute it.
-    diffuse_rows: Vec<u8>,
+    /// Per scalar row (j, k): the cells `lo..hi` the diffusion must compute.
+    diffuse_rows: Vec<[u32; 2]>,
     /// Sub-grid eddy diffusivity α_t per velocity cell, m² s⁻¹ (`turbulence`).
     eddy: Vec<f32>,
     /// Largest value of `eddy`.
@@ -145,7 +145,7 @@ impl FluidSolver {
             projection: Projection::new(d),
             vel_tiles: VelocityTiles::for_grid(d),
             zero_row: vec![0.0; sd.nx.max(d.nx + 1)],
-            diffuse_rows: vec![1; sd.ny * sd.nz],
+            diffuse_rows: vec![[0, sd.nx as u32]; sd.ny * sd.nz],
             eddy: vec![0.0; d.len()],
             eddy_max: 0.0,
             timings: StageTimings::default(),
@@ -569,17 +569,18 @@ impl FluidSolver {
     }
 }
 
-/// The scalar rows a diffusion of `substeps` explicit passes must compute, as
-/// one flag per row (j, k) in `rows`; `None` (every row) for the dense solver.
-/// Rows far from every active tile hold zeros, so only their sources remain.
+/// The cells of each scalar row (j, k) that a diffusion of `substeps`
+/// explicit passes must compute, as `[lo, hi)` per row in `rows`; `None`
+/// (every cell) for the dense solver. Cells far from every active tile hold
+/// zeros, so only their sources remain.
 fn diffusion_rows<'a>(
     activity: Option<&TileActivity>,
     sd: Dims,
     substeps: u32,
-    rows: &'a mut [u8],
-) -> Option<&'a [u8]> {
+    rows: &'a mut [[u32; 2]],
+) -> Option<&'a [[u32; 2]]> {
     let act = activity?;
-    act.rows_near_active(sd, substeps as usize, rows);
+    act.row_spans_near_active(sd, substeps as usize, rows);
     Some(rows)
 }
 

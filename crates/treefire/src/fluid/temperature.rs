@@ -106,9 +106,11 @@ pub struct ScalarPass {
 /// When `smoke` is given (the last pass), also S_out = max(S_in + s_S, 0),
 /// and both source buffers are consumed (reset to 0).
 ///
-/// `rows_on`: one flag per row (j, k); a row flagged 0 must have ΔT_in = 0
-/// and S_in = 0 on it and on its four neighbour rows (inactive tiles), so its
-/// result is the source alone and the stencil is skipped (bit-identical).
+/// `rows_on`: the cells `[lo, hi)` of each row (j, k) that may be non-zero
+/// (`TileActivity::row_spans_near_active`); a row with none must have
+/// ΔT_in = 0 and S_in = 0 on it and on its four neighbour rows (inactive
+/// tiles), so its result is the source alone and the stencil is skipped
+/// (bit-identical). Rows with some cells are computed whole here.
 #[allow(clippy::too_many_arguments)]
 pub fn scalar_pass(
     t_in: &[f32],
@@ -118,9 +120,9 @@ pub fn scalar_pass(
     d: Dims,
     c: ScalarPass,
     zero: &[f32],
-    rows_on: Option<&[u8]>,
+    rows_on: Option<&[[u32; 2]]>,
 ) {
-    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k] != 0);
+    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k][0] < r[j + d.ny * k][1]);
     let slab = d.slab();
     // Diffusion alone in the stencil loop (branch-free, vectorises); cooling,
     // the flush and the heat source in a second sweep over the row.

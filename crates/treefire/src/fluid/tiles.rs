@@ -57,6 +57,9 @@ pub struct TileActivity {
     node_tile: [Vec<usize>; 3],
     /// Largest node speed of the last [`Self::mark`], m s⁻¹ (NaN if a speed was NaN).
     vmax: f32,
+    /// Per tile row (ty, tz): the first active tile and one past the last
+    /// (equal: none), refilled by [`Self::mark`].
+    row_hull: Vec<[u16; 2]>,
 }
 
 /// Tile dims of a grid of `d` samples.
@@ -80,6 +83,7 @@ impl TileActivity {
             tmp: vec![0.0; n],
             node_tile: [Vec::new(), Vec::new(), Vec::new()],
             vmax: f32::NAN,
+            row_hull: vec![[0, t.nx as u16]; t.ny * t.nz],
         }
     }
 
@@ -93,17 +97,27 @@ impl TileActivity {
         self.active.iter().filter(|&&a| a != 0).count()
     }
 
-    /// Flags in `out` (one per row (j, k) of the grid of `d` samples) the rows
-    /// within `n` samples in y and z of an active tile; the others are 0 in
-    /// both fields after the advection and stay 0 under `n` diffusion sweeps.
-    pub fn rows_near_active(&self, d: Dims, n: usize, out: &mut [u8]) {
+    /// Fills `out` (one entry per row (j, k) of the grid of `d` samples) with
+    /// the cells `lo..hi` of the row within `n` samples (in x, y and z) of an
+    /// active tile: the hull of the active tiles of the tile rows within `n`
+    /// samples in y and z, widened by `n` in x (`lo == hi`: none). Outside it
+    /// both fields are 0 after the advection and stay 0 under `n` diffusion
+    /// sweeps (each spreads a value by one sample).
+    pub fn row_spans_near_active(&self, d: Dims, n: usize, out: &mut [[u32; 2]]) {
         let t = self.tiles;
-        let row_active = |ty: usize, tz: usize| self.active[t.idx(0, ty, tz)..t.idx(0, ty, tz) + t.nx].contains(&1);
+        let hull = |ty: usize, tz: usize| {
+            let [f, l] = self.row_hull[ty + t.ny * tz];
+            (f < l).then(|| (f as usize * TILE, l as usize * TILE))
+        };
         out[..d.ny * d.nz].par_chunks_mut(d.ny).enumerate().for_each(|(k, o)| {
             let (tz0, tz1) = (k.saturating_sub(n) / TILE, ((k + n).min(d.nz - 1)) / TILE);
             for (j, o) in o.iter_mut().enumerate() {
                 let (ty0, ty1) = (j.saturating_sub(n) / TILE, ((j + n).min(d.ny - 1)) / TILE);
-                *o = u8::from((tz0..=tz1).any(|tz| (ty0..=ty1).any(|ty| row_active(ty, tz))));
+                let (mut lo, mut hi) = (usize::MAX, 0);
+                for (a, b) in (tz0..=tz1).flat_map(|tz| (ty0..=ty1).filter_map(move |ty| hull(ty, tz))) {
+                    (lo, hi) = (lo.min(a), hi.max(b));
+                }
+                *o = if lo < hi { [lo.saturating_sub(n) as u32, (hi + n).min(d.nx) as u32] } else { [0, 0] };
             }
         });
     }
@@ -134,6 +148,12 @@ impl TileActivity {
         self.active.par_iter_mut().zip(dist.par_iter().zip(reach.par_iter())).for_each(|(a, (&d, &r))| {
             *a = u8::from(r == FAR || d <= r);
         });
+        for (h, row) in self.row_hull.iter_mut().zip(self.active.chunks_exact(t.nx)) {
+            *h = match (row.iter().position(|&a| a != 0), row.iter().rposition(|&a| a != 0)) {
+                (Some(f), Some(l)) => [f as u16, l as u16 + 1],
+                _ => [0, 0],
+            };
+        }
     }
 
     /// The largest speed of the velocity nodes the last [`Self::mark`] traced
@@ -490,6 +510,51 @@ fn dilate_max(f: &mut [f32], tmp: &mut [f32], t: Dims, r: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn row_spans_hold_every_cell_near_an_active_tile() {
+        // A grid whose sides are not multiples of the tile; a few scattered
+        // active tiles, marked through `mark` on fields that are loud in them
+        // and a still velocity (reach 1 tile: the loud tiles and their ring).
+        let d = Dims::new(29, 21, 18);
+        let t = tile_dims(d);
+        let mut a = vec![0.0f32; d.len()];
+        for (i, j, k) in [(3, 2, 1), (25, 5, 9), (12, 19, 17)] {
+            a[d.idx(i, j, k)] = 5.0;
+        }
+        let b = vec![0.0f32; d.len()];
+        let vd = Dims::new(15, 11, 9);
+        let vel = vec![Vec3A::ZERO; vd.len()];
+        let mut act = TileActivity::for_grid(d);
+        act.mark(&a, &b, d, 0.05, Vec3A::splat(0.5), &vel, vd, 0.1, 0.03, [1.0, 0.01]);
+        assert!(act.active_count() > 0 && act.active_count() < t.len());
+        for n in [1usize, 2, 9] {
+            let mut spans = vec![[7u32, 3]; d.ny * d.nz];
+            act.row_spans_near_active(d, n, &mut spans);
+            for k in 0..d.nz {
+                for j in 0..d.ny {
+                    let [lo, hi] = spans[j + d.ny * k].map(|v| v as usize);
+                    assert!(lo <= hi && hi <= d.nx, "row ({j}, {k}): span {lo}..{hi}");
+                    for i in 0..d.nx {
+                        // A cell within n samples (Chebyshev) of an active tile's cell.
+                        let near = (0..t.len()).any(|q| {
+                            let (tx, ty, tz) = (q % t.nx, (q / t.nx) % t.ny, q / t.slab());
+                            let gap = |c: usize, tc: usize| {
+                                let (a, b) = (tc * TILE, tc * TILE + TILE - 1);
+                                if c < a {
+                                    a - c
+                                } else {
+                                    c.saturating_sub(b)
+                                }
+                            };
+                            act.active[q] != 0 && gap(i, tx).max(gap(j, ty)).max(gap(k, tz)) <= n
+                        });
+                        assert!(!near || (lo..hi).contains(&i), "n {n}: cell ({i}, {j}, {k}) near, span {lo}..{hi}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn distance_is_chebyshev() {

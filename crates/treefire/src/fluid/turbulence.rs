@@ -241,8 +241,12 @@ fn expand_coarse(
 ///
 /// `alpha_t`: α_t per velocity cell (dims `cd`), `up` scalar cells per
 /// velocity cell, `d` the scalar dims (nx ≤ [`MAX_ROW`]), `zero` a zero row.
-/// `rows_on` as in `scalar_pass`: a row flagged 0 has ΔT = S = 0 on it and
-/// its four neighbour rows, so its result is its sources alone.
+/// `rows_on` as in `scalar_pass`: the cells `[lo, hi)` of each row that may
+/// be non-zero. A row without any has ΔT = S = 0 on it and its four
+/// neighbour rows, so its result is its sources alone; in the others the
+/// stencil and the cooling run on `lo..hi` only, the cells outside holding
+/// zeros all around (bit-identical to the whole row: the stencil of zeros is
+/// exactly 0 and cooling leaves 0 alone).
 #[allow(clippy::too_many_arguments)]
 pub fn eddy_scalar_pass(
     f: EddyFields,
@@ -252,10 +256,15 @@ pub fn eddy_scalar_pass(
     d: Dims,
     c: EddyPass,
     zero: &[f32],
-    rows_on: Option<&[u8]>,
+    rows_on: Option<&[[u32; 2]]>,
 ) {
     assert!(d.nx <= MAX_ROW && d.nx >= 2, "scalar rows of {} cells (2..={MAX_ROW} supported)", d.nx);
-    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k] != 0);
+    let span = |j: usize, k: usize| {
+        rows_on.map_or((0, d.nx), |r| {
+            let [lo, hi] = r[j + d.ny * k];
+            ((lo as usize).min(d.nx), (hi as usize).min(d.nx))
+        })
+    };
     let slab = d.slab();
     let EddyFields { t_in, t_out, s_in, s_out, heat_src, smoke_src } = f;
     let nx = d.nx;
@@ -277,7 +286,8 @@ pub fn eddy_scalar_pass(
                 for j in 0..d.ny {
                     let rr = j * nx..(j + 1) * nx;
                     let (to, so, hs, ss) = (&mut to[rr.clone()], &mut so[rr.clone()], &mut hs[rr.clone()], &mut ss[rr]);
-                    if !on(j, k) {
+                    let (lo, hi) = span(j, k);
+                    if lo >= hi {
                         // Zero fields around: the result is the sources (last
                         // substep) or zero.
                         if c.last {
@@ -307,10 +317,14 @@ pub fn eddy_scalar_pass(
                     }
                     let rt = slot.map(|q| &cache.rows[q][..nx]);
                     let tr = rows_zero(t_in, d, j, k, zero);
-                    diffuse_row(to, tr, rt, nx);
+                    diffuse_row(to, tr, rt, nx, lo..hi);
                     let sr = rows_zero(s_in, d, j, k, zero);
-                    diffuse_row(so, sr, rt, nx);
-                    cool_and_flush_row(to, c.last && c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
+                    diffuse_row(so, sr, rt, nx, lo..hi);
+                    for out in [&mut *to, &mut *so] {
+                        out[..lo].fill(0.0);
+                        out[hi..].fill(0.0);
+                    }
+                    cool_and_flush_row(&mut to[lo..hi], c.last && c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
                     if c.last {
                         // An all-+0.0 source row adds nothing (the flushed ΔT
                         // has no −0.0) and needs no zeroing: skipped.
@@ -386,9 +400,9 @@ fn rows_zero<'a>(f: &'a [f32], d: Dims, j: usize, k: usize, zero: &'a [f32]) -> 
 /// out_i = φ_i + Σ_q ½(r_i + r_q)(φ_q − φ_i) over the six neighbours; the
 /// ghost beyond the x ends is 0 with the cell's own r (`r[1..5]` at the y/z
 /// walls are the clamped rows' r, whose average with r_i is the same kind of
-/// face value).
+/// face value). Only the cells `cells` of the row are written.
 #[inline(always)]
-fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize) {
+fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize, cells: std::ops::Range<usize>) {
     let (c, ym, yp, zm, zp) = (&p[0][..n], &p[1][..n], &p[2][..n], &p[3][..n], &p[4][..n]);
     let (rc, rym, ryp, rzm, rzp) = (&r[0][..n], &r[1][..n], &r[2][..n], &r[3][..n], &r[4][..n]);
     let out = &mut out[..n];
@@ -406,15 +420,28 @@ fn diffuse_row(out: &mut [f32], p: [&[f32]; 5], r: [&[f32]; 5], n: usize) {
             + (rc[i] + rzp[i]) * (zp[i] - ci))
     }
     // Ends: the outside neighbour is the zero ghost across a face of r_i.
-    out[0] = c[0] + side(p, r, 0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
-    out[n - 1] =
-        c[n - 1] + side(p, r, n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
-    let m = n - 2;
-    let (cl, cc, cr) = (&c[..m], &c[1..=m], &c[2..]);
-    let (rl, r0, rr) = (&rc[..m], &rc[1..=m], &rc[2..]);
-    let (ym, yp, zm, zp) = (&ym[1..=m], &yp[1..=m], &zm[1..=m], &zp[1..=m]);
-    let (rym, ryp, rzm, rzp) = (&rym[1..=m], &ryp[1..=m], &rzm[1..=m], &rzp[1..=m]);
-    let out = &mut out[1..=m];
+    let (lo, hi) = (cells.start, cells.end.min(n));
+    if lo >= hi {
+        return;
+    }
+    if lo == 0 {
+        out[0] = c[0] + side(p, r, 0) + 0.5 * (rc[0] + rc[1]) * (c[1] - c[0]) - rc[0] * c[0];
+    }
+    if hi == n {
+        out[n - 1] =
+            c[n - 1] + side(p, r, n - 1) + 0.5 * (rc[n - 1] + rc[n - 2]) * (c[n - 2] - c[n - 1]) - rc[n - 1] * c[n - 1];
+    }
+    // Inner cells a..b.
+    let (a, b) = (lo.max(1), hi.min(n - 1));
+    if a >= b {
+        return;
+    }
+    let (cl, cc, cr) = (&c[a - 1..b - 1], &c[a..b], &c[a + 1..b + 1]);
+    let (rl, r0, rr) = (&rc[a - 1..b - 1], &rc[a..b], &rc[a + 1..b + 1]);
+    let (ym, yp, zm, zp) = (&ym[a..b], &yp[a..b], &zm[a..b], &zp[a..b]);
+    let (rym, ryp, rzm, rzp) = (&rym[a..b], &ryp[a..b], &rzm[a..b], &rzp[a..b]);
+    let m = b - a;
+    let out = &mut out[a..b];
     for i in 0..m {
         let ci = cc[i];
         let s = (r0[i] + rl[i]) * (cl[i] - ci)
@@ -556,6 +583,69 @@ mod tests {
         assert!(t_out.iter().zip(&t_in).any(|(a, b)| (a - b).abs() > 1.0));
         let max_in = t_in.iter().fold(0.0f32, |m, &v| m.max(v));
         assert!(t_out.iter().all(|&v| (0.0..=max_in).contains(&v)));
+    }
+
+    #[test]
+    fn row_spans_give_the_whole_rows_result() {
+        // Fields non-zero in two boxes only; per row the span of cells within
+        // one sample of them (in x, y and z). The pass on the spans must give
+        // the whole-row pass's values bit for bit, sources and cooling included.
+        let d = Dims::new(20, 10, 9);
+        let cd = Dims::new(10, 5, 5);
+        let n = d.len();
+        let boxed = |i: usize, j: usize, k: usize| {
+            ((3..7).contains(&i) && (2..5).contains(&j) && (1..4).contains(&k))
+                || ((14..20).contains(&i) && (6..10).contains(&j) && (5..9).contains(&k))
+        };
+        let mut t_in = vec![0.0f32; n];
+        for k in 0..d.nz {
+            for j in 0..d.ny {
+                for i in 0..d.nx {
+                    if boxed(i, j, k) {
+                        t_in[d.idx(i, j, k)] = 300.0 + ((i * 31 + j * 7 + k * 3) % 17) as f32 * 40.0;
+                    }
+                }
+            }
+        }
+        let s_in: Vec<f32> = t_in.iter().map(|v| v * 0.003).collect();
+        let alpha_t: Vec<f32> = (0..cd.len()).map(|q| 0.004 * (1 + q % 5) as f32).collect();
+        let mut spans = vec![[0u32, 0]; d.ny * d.nz];
+        for k in 0..d.nz {
+            for j in 0..d.ny {
+                let near = |i: usize| {
+                    let r = |c: usize, m: usize| c.saturating_sub(1)..=(c + 1).min(m - 1);
+                    r(k, d.nz).any(|kk| r(j, d.ny).any(|jj| r(i, d.nx).any(|ii| boxed(ii, jj, kk))))
+                };
+                let cells: Vec<usize> = (0..d.nx).filter(|&i| near(i)).collect();
+                if let (Some(&lo), Some(&hi)) = (cells.first(), cells.last()) {
+                    spans[j + d.ny * k] = [lo as u32, hi as u32 + 1];
+                }
+            }
+        }
+        assert!(spans.iter().any(|s| s[0] > 0) && spans.iter().any(|s| s[0] == s[1]));
+        let run = |rows: Option<&[[u32; 2]]>| {
+            let (mut t_out, mut s_out) = (vec![f32::NAN; n], vec![f32::NAN; n]);
+            let mut hs: Vec<f32> = (0..n).map(|q| if q % 23 == 0 { 50.0 } else { 0.0 }).collect();
+            let mut ss: Vec<f32> = (0..n).map(|q| if q % 29 == 0 { 0.2 } else { 0.0 }).collect();
+            let c = EddyPass { k: 0.03 / (0.05 * 0.05), alpha: 1e-4, gamma_dt: 0.05, inv_t_ref: 1e-3, last: true };
+            let f = EddyFields {
+                t_in: &t_in,
+                t_out: &mut t_out,
+                s_in: &s_in,
+                s_out: &mut s_out,
+                heat_src: &mut hs,
+                smoke_src: &mut ss,
+            };
+            eddy_scalar_pass(f, &alpha_t, cd, 2, d, c, &[0.0; 32], rows);
+            (t_out, s_out, hs, ss)
+        };
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (whole, spanned) = (run(None), run(Some(&spans)));
+        assert!(bits(&whole.0) == bits(&spanned.0), "ΔT differs");
+        assert!(bits(&whole.1) == bits(&spanned.1), "S differs");
+        assert!(bits(&whole.2) == bits(&spanned.2) && bits(&whole.3) == bits(&spanned.3), "sources differ");
+        // It did diffuse out of the boxes, and cooled.
+        assert!((0..n).any(|q| t_in[q] == 0.0 && whole.0[q] > 1.0 && q % 23 != 0));
     }
 
     #[test]
