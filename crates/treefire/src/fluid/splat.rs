@@ -4,7 +4,9 @@
 
 use glam::{Vec3, Vec4};
 
-use super::grid::{split, Dims};
+#[cfg(any(test, not(target_arch = "x86_64")))]
+use super::grid::split;
+use super::grid::Dims;
 use super::sample::sample_clamped;
 use super::solver::FluidSolver;
 
@@ -23,7 +25,18 @@ pub fn heat_to_temperature(energy: f32, w: f32, v_cell: f32) -> f32 {
 /// Whether `p` (relative to the origin, m) lies in the box of `d` cells of size `h`.
 #[inline(always)]
 fn inside(d: Dims, h: f32, p: Vec3) -> bool {
-    let size = Vec3::new(d.nx as f32, d.ny as f32, d.nz as f32) * h;
+    inside_size(box_size(d, h), p)
+}
+
+/// The extent of the box of `d` cells of size `h`, m.
+#[inline(always)]
+fn box_size(d: Dims, h: f32) -> Vec3 {
+    Vec3::new(d.nx as f32, d.ny as f32, d.nz as f32) * h
+}
+
+/// [`inside`] with the box extent [`box_size`] computed once.
+#[inline(always)]
+fn inside_size(size: Vec3, p: Vec3) -> bool {
     p.cmpge(Vec3::ZERO).all() && p.cmplt(size).all()
 }
 
@@ -46,10 +59,14 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     if !inside(d, h, p) {
         return None;
     }
+    weights_inside(d, h, p)
+}
+
+/// [`weights`] of a point already known to be [`inside`].
+#[inline(always)]
+fn weights_inside(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     let g = p / h - Vec3::splat(0.5);
-    let (bx, tx) = split(g.x);
-    let (by, ty) = split(g.y);
-    let (bz, tz) = split(g.z);
+    let ((bx, tx), (by, ty), (bz, tz)) = split3_inside(g);
     let n = [d.nx as isize, d.ny as isize, d.nz as isize];
     let mut out = Corners { idx: [0; 8], w: [0.0; 8], valid: 0 };
     let mut sum = 0.0;
@@ -68,10 +85,14 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
         let base = d.idx(bx as usize, by as usize, bz as usize);
         let (sy, sz) = (d.nx, d.slab());
         let off = [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1];
-        for (c, (idx, wc)) in out.idx.iter_mut().zip(&mut out.w).enumerate() {
-            let w = weight(c);
-            (*idx, *wc) = (base + off[c], w);
-            sum += w;
+        // The eight products (wx·wy)·wz of `weight`, four per vector.
+        let (x0, y0, z0) = (1.0 - tx, 1.0 - ty, 1.0 - tz);
+        let xy = Vec4::new(x0, tx, x0, tx) * Vec4::new(y0, y0, ty, ty);
+        (xy * z0).write_to_slice(&mut out.w[..4]);
+        (xy * tz).write_to_slice(&mut out.w[4..]);
+        for (c, idx) in out.idx.iter_mut().enumerate() {
+            *idx = base + off[c];
+            sum += out.w[c];
         }
         out.valid = u8::MAX;
     } else {
@@ -92,6 +113,36 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     }
     out.w = div8(out.w, 1.0, sum); // w·1 = w exactly
     Some(out)
+}
+
+/// [`split`] of the three coordinates of a point inside the grid's box
+/// (g ≥ −½ per axis and finite): the same bases and fractions, with one
+/// truncating conversion for all three (`split`'s saturating `as` casts
+/// test each value for NaN and range).
+#[inline(always)]
+fn split3_inside(g: Vec3) -> ((isize, f32), (isize, f32), (isize, f32)) {
+    debug_assert!(g.is_finite() && g.cmpge(Vec3::splat(-1.0)).all());
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            __m128i, _mm_add_ps, _mm_cvtepi32_ps, _mm_cvttps_epi32, _mm_set1_ps, _mm_setr_ps, _mm_storeu_ps,
+            _mm_storeu_si128, _mm_sub_ps,
+        };
+        let (mut f, mut t) = ([0i32; 4], [0.0f32; 4]);
+        // SAFETY: SSE2 is part of x86-64; `f` and `t` hold four values each.
+        unsafe {
+            let v = _mm_setr_ps(g.x, g.y, g.z, 0.0);
+            let one = _mm_set1_ps(1.0);
+            // (g + 1) truncated − 1 = floor(g) for g ≥ −1, as `split`.
+            let fi = _mm_cvttps_epi32(_mm_add_ps(v, one));
+            let fl = _mm_sub_ps(_mm_cvtepi32_ps(fi), one);
+            _mm_storeu_si128(f.as_mut_ptr() as *mut __m128i, fi);
+            _mm_storeu_ps(t.as_mut_ptr(), _mm_sub_ps(v, fl));
+        }
+        ((f[0] as isize - 1, t[0]), (f[1] as isize - 1, t[1]), (f[2] as isize - 1, t[2]))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    (split(g.x), split(g.y), split(g.z))
 }
 
 /// `s·w[c] / k` for the eight weights, two SSE vectors at a time (the same
@@ -173,18 +224,21 @@ impl SplatJob<'_> {
         let (k0, k1) = (cuts[0], cuts[1]);
         let lo = k0 * self.d.slab();
         let heat_k = AIR_DENSITY * AIR_CP * self.v;
+        let inv_h = 1.0 / self.h;
         for &i in self.hot[0].iter().chain(self.hot[1]) {
             let i = i as usize;
             let (q, s) = (self.heat_w[i], self.smoke[i]);
             let p = self.positions[i] - self.origin;
             // Corners lie in slabs floor(g.z) and the one above (g.z =
             // p.z/h − ½); a point whose slabs miss the run adds nothing here
-            // (tested with a cell of margin).
-            let gz = p.z / self.h - 0.5;
+            // (tested with a cell of margin, which also covers the rounding
+            // of the multiplication by 1/h).
+            let gz = p.z * inv_h - 0.5;
             if !(gz + 2.0 >= k0 as f32 && gz < k1 as f32 + 1.0) {
                 continue;
             }
-            let Some(c) = weights(self.d, self.h, p) else { continue };
+            // Hot points passed `inside` in the scan (the same p).
+            let Some(c) = weights_inside(self.d, self.h, p) else { continue };
             if q > 0.0 {
                 let e = q * self.dt;
                 // heat_to_temperature per corner (same operations).
@@ -274,18 +328,20 @@ impl FluidSolver {
         }
         let half = n.div_ceil(2);
         let (hot_a, hot_b) = self.splat_hot[..n].split_at_mut(half);
+        let (size, inv_h) = (box_size(d, h), 1.0 / h);
         let scan = |first: usize, out: &mut [u32]| {
             let mut sc = Scan { count: 0, landed: 0.0, hist: [0; SPLAT_MAX_SLABS] };
             for i in first..first + out.len() {
                 let (q, s) = (heat_w[i], smoke[i]);
                 let p = positions[i] - origin;
-                if !((q > 0.0 || s > 0.0) && inside(d, h, p)) {
+                if !((q > 0.0 || s > 0.0) && inside_size(size, p)) {
                     continue;
                 }
                 if q > 0.0 {
                     sc.landed += (q * dt) as f64;
                 }
-                let k = ((p.z / h) as usize).min(d.nz - 1);
+                // The slab only balances the runs (any slab gives the same sums).
+                let k = ((p.z * inv_h) as usize).min(d.nz - 1);
                 if k < SPLAT_MAX_SLABS {
                     sc.hist[k] += 1;
                 }
