@@ -551,6 +551,26 @@ mod tests {
         assert!((ideal_gas_excess(1.0, 1.0 / 293.15) - 1.0).abs() < 0.004);
     }
 
+    /// One [`eddy_scalar_pass`] of ΔT and S (`fields`) with the sources
+    /// `src` on the scalar grid `dims[1]` (velocity grid `dims[0]`, 2×
+    /// upsampled); returns ΔT and S out.
+    fn last_pass(
+        fields: [&[f32]; 2],
+        src: [&mut [f32]; 2],
+        alpha_t: &[f32],
+        dims: [Dims; 2],
+        c: EddyPass,
+        rows: Option<&[[u32; 2]]>,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let [cd, d] = dims;
+        let (mut t_out, mut s_out) = (vec![f32::NAN; d.len()], vec![f32::NAN; d.len()]);
+        let [heat_src, smoke_src] = src;
+        let f =
+            EddyFields { t_in: fields[0], t_out: &mut t_out, s_in: fields[1], s_out: &mut s_out, heat_src, smoke_src };
+        eddy_scalar_pass(f, alpha_t, cd, 2, d, c, &vec![0.0; d.nx], rows);
+        (t_out, s_out)
+    }
+
     #[test]
     fn eddy_diffusion_conserves_heat_and_smoke() {
         let d = Dims::new(8, 6, 5);
@@ -565,17 +585,9 @@ mod tests {
         let t_in: Vec<f32> = t_in.iter().enumerate().map(|(q, &v)| if interior(q) { v } else { 0.0 }).collect();
         let s_in: Vec<f32> = t_in.iter().map(|v| v * 0.01).collect();
         let alpha_t: Vec<f32> = (0..cd.len()).map(|q| 0.01 * (1 + q % 5) as f32).collect();
-        let (mut t_out, mut s_out, mut hs, mut ss) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut hs, mut ss) = (vec![0.0; n], vec![0.0; n]);
         let c = EddyPass { k: 0.03 / (0.05 * 0.05), alpha: 1e-4, gamma_dt: 0.0, inv_t_ref: 1e-3, last: true };
-        let f = EddyFields {
-            t_in: &t_in,
-            t_out: &mut t_out,
-            s_in: &s_in,
-            s_out: &mut s_out,
-            heat_src: &mut hs,
-            smoke_src: &mut ss,
-        };
-        eddy_scalar_pass(f, &alpha_t, cd, 2, d, c, &[0.0; 16], None);
+        let (t_out, s_out) = last_pass([&t_in, &s_in], [&mut hs, &mut ss], &alpha_t, [cd, d], c, None);
         let sum = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>();
         assert!((sum(&t_out) - sum(&t_in)).abs() < 1e-3 * sum(&t_in), "{} vs {}", sum(&t_out), sum(&t_in));
         assert!((sum(&s_out) - sum(&s_in)).abs() < 1e-3 * sum(&s_in));
@@ -624,19 +636,10 @@ mod tests {
         }
         assert!(spans.iter().any(|s| s[0] > 0) && spans.iter().any(|s| s[0] == s[1]));
         let run = |rows: Option<&[[u32; 2]]>| {
-            let (mut t_out, mut s_out) = (vec![f32::NAN; n], vec![f32::NAN; n]);
             let mut hs: Vec<f32> = (0..n).map(|q| if q % 23 == 0 { 50.0 } else { 0.0 }).collect();
             let mut ss: Vec<f32> = (0..n).map(|q| if q % 29 == 0 { 0.2 } else { 0.0 }).collect();
             let c = EddyPass { k: 0.03 / (0.05 * 0.05), alpha: 1e-4, gamma_dt: 0.05, inv_t_ref: 1e-3, last: true };
-            let f = EddyFields {
-                t_in: &t_in,
-                t_out: &mut t_out,
-                s_in: &s_in,
-                s_out: &mut s_out,
-                heat_src: &mut hs,
-                smoke_src: &mut ss,
-            };
-            eddy_scalar_pass(f, &alpha_t, cd, 2, d, c, &[0.0; 32], rows);
+            let (t_out, s_out) = last_pass([&t_in, &s_in], [&mut hs, &mut ss], &alpha_t, [cd, d], c, rows);
             (t_out, s_out, hs, ss)
         };
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
