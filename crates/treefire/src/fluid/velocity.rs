@@ -79,14 +79,19 @@ pub fn centre_velocity(vel: &MacVelocity, d: Dims, out: &mut [glam::Vec3A]) {
     out.par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
         super::simd::with_avx2!(|| {
             for j in 0..d.ny {
-                let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
-                let row = &mut slab[j * d.nx..(j + 1) * d.nx];
-                for i in 0..d.nx {
-                    row[i] = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
-                }
+                centre_row(vel, d, j, k, &mut slab[j * d.nx..(j + 1) * d.nx]);
             }
         })
     });
+}
+
+/// The centred velocity of cell row (j, k) into `row` (`d.nx` cells).
+#[inline(always)]
+fn centre_row(vel: &MacVelocity, d: Dims, j: usize, k: usize, row: &mut [glam::Vec3A]) {
+    let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
+    for i in 0..d.nx {
+        row[i] = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
+    }
 }
 
 /// [`centre_velocity`] on the cell rows (j, k) with j in `rows_y` and k in
@@ -102,15 +107,13 @@ pub fn centre_velocity_rows(
     let mut m2 = 0.0f32;
     for k in rows_z.start..rows_z.end.min(d.nz) {
         for j in rows_y.start..rows_y.end.min(d.ny) {
-            let [ur, v0, v1, w0, w1] = face_rows(vel, d, j, k);
             let row = &mut out[d.idx(0, j, k)..d.idx(0, j, k) + d.nx];
-            for i in 0..d.nx {
-                let c = glam::Vec3A::new(0.5 * (ur[i] + ur[i + 1]), 0.5 * (v0[i] + v1[i]), 0.5 * (w0[i] + w1[i]));
+            centre_row(vel, d, j, k, row);
+            for c in row.iter() {
                 let s = c.length_squared();
                 if s > m2 || s.is_nan() {
                     m2 = s;
                 }
-                row[i] = c;
             }
         }
     }
