@@ -274,6 +274,12 @@ impl AdvectScratch {
         self.tiles.as_ref()
     }
 
+    /// The activity tiles, to give the next [`advect_pair`] its quiet flags
+    /// ([`TileActivity::give_quiet`]).
+    pub fn activity_mut(&mut self) -> Option<&mut TileActivity> {
+        self.tiles.as_mut()
+    }
+
     /// Gives this scratch's RK2 displacements of the last [`advect_pair`] to
     /// `next`, the scratch of an [`advect_velocity`] that would trace the
     /// same centred velocity over the same dt (the fire step: the velocity

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::grid::Dims;
 use super::simd::with_avx2;
+use super::tiles::{tile_dims, QuietTest, TILE};
 use super::turbulence::{eddy_cell, eddy_diffusivity, eddy_row, ideal_gas_excess, EddyModel};
 use super::velocity::MacVelocity;
 
@@ -118,6 +119,63 @@ pub fn downsample_pair(fine: [&[f32]; 2], fd: Dims, up: usize, out: [&mut [f32];
             })
         },
     );
+}
+
+/// [`downsample_pair`] that also runs the activity tiles' quiet test
+/// ([`QuietTest`]) on every fine row it reads, filling `quiet` (one flag per
+/// tile of [`TILE`]³ fine samples, [`tile_dims`] of `fd`) as
+/// `TileActivity::mark` would from the same fields: the fire step reads T
+/// and S once for both instead of twice (each read of the pair is the size
+/// of the fine grid, ≈ 8.7 MB for the Fig. 1 scene). One task per tile slab
+/// (TILE/up coarse slabs). The same coarse values, bit for bit. False (and
+/// nothing written) when the grids do not nest that way: `fd` not `up`×`d`,
+/// or `up` not a divisor of [`TILE`]; the caller then runs the two passes.
+pub fn downsample_pair_quiet(
+    fine: [&[f32]; 2],
+    fd: Dims,
+    up: usize,
+    out: [&mut [f32]; 2],
+    d: Dims,
+    test: QuietTest,
+    quiet: &mut [u8],
+) -> bool {
+    let t = tile_dims(fd);
+    let nests = up > 0 && TILE % up == 0 && fd == Dims::new(d.nx * up, d.ny * up, d.nz * up);
+    if !nests || quiet.len() < t.len() {
+        return false;
+    }
+    let w = 1.0 / (up * up * up) as f32;
+    let [oa, ob] = out;
+    let m = TILE / up; // coarse slabs per tile slab
+    let chunk = m * d.slab();
+    let outs = oa[..d.len()].par_chunks_mut(chunk).zip(ob[..d.len()].par_chunks_mut(chunk));
+    outs.zip(quiet[..t.len()].par_chunks_mut(t.slab())).enumerate().for_each(|(tk, ((sa, sb), qs))| {
+        with_avx2!(|| {
+            QuietTest::clear(qs);
+            for (kl, (sa, sb)) in sa.chunks_mut(d.slab()).zip(sb.chunks_mut(d.slab())).enumerate() {
+                let k = tk * m + kl;
+                for j in 0..d.ny {
+                    downsample_row(fine[0], fd, up, &mut sa[j * d.nx..(j + 1) * d.nx], j, k, w);
+                    downsample_row(fine[1], fd, up, &mut sb[j * d.nx..(j + 1) * d.nx], j, k, w);
+                    // The up² fine rows just read (still in L1), all in tile row (j·up)/TILE.
+                    let q = &mut qs[t.nx * (j * up / TILE)..t.nx * (j * up / TILE + 1)];
+                    let row = |f: usize, b: usize, c: usize| {
+                        let r = fd.idx(0, j * up + b, k * up + c);
+                        &fine[f][r..r + fd.nx]
+                    };
+                    if up == 2 {
+                        let rows = |f| [row(f, 0, 0), row(f, 1, 0), row(f, 0, 1), row(f, 1, 1)];
+                        test.rows(rows(0), rows(1), q);
+                    } else {
+                        for (b, c) in (0..up).flat_map(|c| (0..up).map(move |b| (b, c))) {
+                            test.rows([row(0, b, c)], [row(1, b, c)], q);
+                        }
+                    }
+                }
+            }
+        })
+    });
+    true
 }
 
 /// Parameters of [`add_forces`].

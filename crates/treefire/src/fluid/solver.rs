@@ -5,11 +5,11 @@ use std::time::{Duration, Instant};
 
 use super::advect::{advect_pair, advect_velocity, AdvectScratch, Layout, TraceVelocity};
 use super::emitter::{apply_emitters, CellBox, Emitter, EmitterTargets};
-use super::forces::{add_forces, downsample_pair, EddyTarget, ForceCoefficients, ForceScratch};
+use super::forces::{add_forces, downsample_pair, downsample_pair_quiet, EddyTarget, ForceCoefficients, ForceScratch};
 use super::grid::{Dims, FluidDomain};
 use super::projection::{Projection, SolverSettings};
 use super::temperature::{diffusion_substeps, scalar_pass, ScalarPass};
-use super::tiles::{TileActivity, VelocityTiles};
+use super::tiles::{QuietTest, TileActivity, VelocityTiles};
 use super::turbulence::{
     eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, inv_ambient_kelvin, EddyFields, EddyModel, EddyPass,
 };
@@ -272,8 +272,28 @@ impl FluidSolver {
             }
         }
         let (d, dx) = (self.domain.dims, self.domain.dx);
-        let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
-        downsample_pair([&self.temp, &self.smoke], self.domain.scalar_dims(), self.domain.upsample, coarse, d);
+        let (sd, up) = (self.domain.scalar_dims(), self.domain.upsample);
+        // T and S do not change until the scalar advection, whose activity
+        // tiles test them for quiet samples: that test runs here, on the rows
+        // the downsample reads, and is handed over (one read of both fields
+        // instead of two).
+        let eps = self.quiet_eps();
+        let fields = [&self.temp[..], &self.smoke[..]];
+        let fused = match self.scalar_scratch.activity_mut() {
+            Some(t) if t.fits(sd) => {
+                let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
+                let done = downsample_pair_quiet(fields, sd, up, coarse, d, QuietTest::new(eps), t.quiet_mut());
+                if done {
+                    t.give_quiet(eps);
+                }
+                done
+            }
+            _ => false,
+        };
+        if !fused {
+            let coarse = [&mut self.forces.coarse_t[..], &mut self.forces.coarse_s[..]];
+            downsample_pair(fields, sd, up, coarse, d);
+        }
         let on = self.velocity_tiles_on();
         let p = &self.params;
         if on {
@@ -370,8 +390,7 @@ impl FluidSolver {
         centre_velocity(&self.vel, self.domain.dims, &mut self.centred);
         let lay = Layout::new(self.domain.scalar_dims(), self.domain.scalar_dx(), Vec3::splat(0.5));
         let tv = TraceVelocity::new(&self.centred, self.domain.dims, self.domain.dx);
-        let p = &self.params;
-        self.scalar_scratch.quiet_eps = if p.sparse { [p.sparse_temperature, p.sparse_smoke] } else { [0.0; 2] };
+        self.scalar_scratch.quiet_eps = self.quiet_eps();
         // Without velocity tiles the next velocity advection traces every
         // row with this same centred velocity: hand it these displacements.
         let hand_on = !self.velocity_tiles_on();
@@ -393,8 +412,22 @@ impl FluidSolver {
         } else {
             self.vel_scratch.drop_traces();
         }
+        if let Some(t) = self.scalar_scratch.activity_mut() {
+            t.forget_quiet(); // used by the mark above (or not wanted)
+        }
         std::mem::swap(&mut self.temp, &mut self.temp_tmp);
         std::mem::swap(&mut self.smoke, &mut self.smoke_tmp);
+    }
+
+    /// Quiet thresholds of T and S for the activity tiles (0: exact, the
+    /// dense solver).
+    fn quiet_eps(&self) -> [f32; 2] {
+        let p = &self.params;
+        if p.sparse {
+            [p.sparse_temperature, p.sparse_smoke]
+        } else {
+            [0.0; 2]
+        }
     }
 
     /// α∇²T (explicit, substepped so that α·dt/dx² ≤ 1/6), cooling, sources.

@@ -60,6 +60,11 @@ pub struct TileActivity {
     /// Per tile row (ty, tz): the first active tile and one past the last
     /// (equal: none), refilled by [`Self::mark`].
     row_hull: Vec<[u16; 2]>,
+    /// `quiet` already holds the quiet flags of the fields the next
+    /// [`Self::mark`] is given, with its thresholds (set by
+    /// [`Self::give_quiet`]; that mark uses them instead of reading the
+    /// fields again, and clears it).
+    quiet_given: Option<[f32; 2]>,
 }
 
 /// Tile dims of a grid of `d` samples.
@@ -84,7 +89,30 @@ impl TileActivity {
             node_tile: [Vec::new(), Vec::new(), Vec::new()],
             vmax: f32::NAN,
             row_hull: vec![[0, t.nx as u16]; t.ny * t.nz],
+            quiet_given: None,
         }
+    }
+
+    /// The quiet flags (one per tile), for a pass that reads both fields
+    /// anyway to fill with [`QuietTest`] (the fire step's coarse downsample
+    /// of T and S); then [`Self::give_quiet`].
+    pub fn quiet_mut(&mut self) -> &mut [u8] {
+        let n = self.tiles.len();
+        &mut self.quiet[..n]
+    }
+
+    /// Tells the next [`Self::mark`] that [`Self::quiet_mut`] was filled for
+    /// the fields it will be given, with thresholds `eps`: it uses those
+    /// flags (if its thresholds are the same, bit for bit) instead of
+    /// reading the fields again. The caller answers for the fields not
+    /// changing in between; [`Self::forget_quiet`] takes it back.
+    pub fn give_quiet(&mut self, eps: [f32; 2]) {
+        self.quiet_given = Some(eps);
+    }
+
+    /// Drops flags given by [`Self::give_quiet`] and not used yet.
+    pub fn forget_quiet(&mut self) {
+        self.quiet_given = None;
     }
 
     /// True when sized for a grid of `d` samples.
@@ -125,7 +153,8 @@ impl TileActivity {
     /// Marks quiet and active tiles of the fields `a`, `b` (dims `d`, samples
     /// at `(i + offset)·h`) for a backward trace over `dt` through `tv`
     /// (velocity centres at `(c + ½)·dx`). `eps` are the quiet thresholds of
-    /// `a` and `b` (0 for exact).
+    /// `a` and `b` (0 for exact). Flags given by [`Self::give_quiet`] with
+    /// the same thresholds are used instead of testing `a` and `b` again.
     #[allow(clippy::too_many_arguments)]
     pub fn mark(
         &mut self,
@@ -141,7 +170,10 @@ impl TileActivity {
         eps: [f32; 2],
     ) {
         let t = self.tiles;
-        mark_quiet(a, b, d, eps, &mut self.quiet[..t.len()]);
+        let given = self.quiet_given.take().is_some_and(|g| g.map(f32::to_bits) == eps.map(f32::to_bits));
+        if !given {
+            mark_quiet(a, b, d, eps, &mut self.quiet[..t.len()]);
+        }
         chebyshev_distance(&self.quiet, t, &mut self.dist);
         self.local_reach(h, offset, vel, vd, dx, dt);
         let (dist, reach) = (&self.dist, &self.reach);
@@ -418,35 +450,100 @@ fn seg_loud(a: &[f32], b: &[f32], la: i32, lb: i32) -> bool {
     (fa | fb) != 0
 }
 
+/// The quiet test of [`TileActivity::mark`] on one row of both fields at a
+/// time, for a pass that reads the fields anyway: [`QuietTest::row`] clears
+/// the flag of every tile whose segment of the row is loud; the flags start
+/// at 1 ([`QuietTest::clear`]) and end as `mark` would compute them once
+/// every row has been tested.
+#[derive(Debug, Clone, Copy)]
+pub struct QuietTest {
+    la: i32,
+    lb: i32,
+}
+
+impl QuietTest {
+    /// The test for thresholds `eps` (of fields a and b).
+    pub fn new(eps: [f32; 2]) -> Self {
+        Self { la: quiet_limit(eps[0]), lb: quiet_limit(eps[1]) }
+    }
+
+    /// Sets the flags of a tile slab (or any tiles) to quiet before the rows.
+    pub fn clear(flags: &mut [u8]) {
+        flags.fill(1);
+    }
+
+    /// Tests row `ra`, `rb` (the same row of both fields, all of it) against
+    /// `q`, the flags of its tile row (one per tile along x).
+    #[inline(always)]
+    pub fn row(&self, ra: &[f32], rb: &[f32], q: &mut [u8]) {
+        let ((fa, rest_a), (fb, rest_b)) = (ra.as_chunks::<TILE>(), rb.as_chunks::<TILE>());
+        for ((q, ca), cb) in q.iter_mut().zip(fa).zip(fb) {
+            *q &= u8::from(!seg_loud(ca, cb, self.la, self.lb));
+        }
+        if !rest_a.is_empty() {
+            q[fa.len()] &= u8::from(!seg_loud(rest_a, rest_b, self.la, self.lb));
+        }
+    }
+
+    /// [`Self::row`] of `N` rows of the same tile row at once (the up² fine
+    /// rows under one coarse row): per tile segment, the largest magnitude
+    /// of each lane over the rows is tested, the same flags with one compare
+    /// per segment and field instead of one per row.
+    #[inline(always)]
+    pub fn rows<const N: usize>(&self, ra: [&[f32]; N], rb: [&[f32]; N], q: &mut [u8]) {
+        let n = ra[0].len();
+        debug_assert!(ra.iter().chain(&rb).all(|r| r.len() == n));
+        let whole = n / TILE;
+        let (ca, cb) = (ra.map(|r| &r.as_chunks::<TILE>().0[..whole]), rb.map(|r| &r.as_chunks::<TILE>().0[..whole]));
+        for (s, q) in q[..whole].iter_mut().enumerate() {
+            let (ma, mb) = (lane_max(&ca, s), lane_max(&cb, s));
+            let mut loud = 0;
+            for (&a, &b) in ma.iter().zip(&mb) {
+                loud |= i32::from(a > self.la) | i32::from(b > self.lb);
+            }
+            *q &= u8::from(loud == 0);
+        }
+        if n > whole * TILE {
+            for (a, b) in ra.iter().zip(&rb) {
+                q[whole] &= u8::from(!seg_loud(&a[whole * TILE..], &b[whole * TILE..], self.la, self.lb));
+            }
+        }
+    }
+}
+
+/// Largest magnitude bits (sign cleared, as i32) per lane of segment `s`
+/// over the rows `rows` (whole segments).
+#[inline(always)]
+fn lane_max<const N: usize>(rows: &[&[[f32; TILE]]; N], s: usize) -> [i32; TILE] {
+    let mut m = [0i32; TILE];
+    for r in rows {
+        for (m, v) in m.iter_mut().zip(&r[s]) {
+            *m = (*m).max((v.to_bits() & 0x7fff_ffff) as i32);
+        }
+    }
+    m
+}
+
 /// quiet[tile] = 1 when every sample of the tile has |a| ≤ eps[0] and
 /// |b| ≤ eps[1] (NaN is never quiet).
 fn mark_quiet(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2], quiet: &mut [u8]) {
     let t = tile_dims(d);
-    let (la, lb) = (quiet_limit(eps[0]), quiet_limit(eps[1]));
+    let test = QuietTest::new(eps);
     quiet.par_chunks_mut(t.slab()).enumerate().for_each(|(tk, qs)| {
         // In an AVX2 region: the segment tests widen to one 8-lane compare per field.
-        with_avx2!(|| mark_quiet_slab(a, b, d, t, tk, la, lb, qs))
+        with_avx2!(|| mark_quiet_slab(a, b, d, t, tk, test, qs))
     });
 }
 
 /// [`mark_quiet`] of tile slab `tk` into its flags `qs`.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn mark_quiet_slab(a: &[f32], b: &[f32], d: Dims, t: Dims, tk: usize, la: i32, lb: i32, qs: &mut [u8]) {
-    qs.fill(1);
+fn mark_quiet_slab(a: &[f32], b: &[f32], d: Dims, t: Dims, tk: usize, test: QuietTest, qs: &mut [u8]) {
+    QuietTest::clear(qs);
     for k in tk * TILE..((tk + 1) * TILE).min(d.nz) {
         for j in 0..d.ny {
             let r0 = d.idx(0, j, k);
-            let (ra, rb) = (&a[r0..r0 + d.nx], &b[r0..r0 + d.nx]);
-            let q = &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)];
             // Whole tile segments as fixed-size arrays (the loop vectorises).
-            let ((fa, rest_a), (fb, rest_b)) = (ra.as_chunks::<TILE>(), rb.as_chunks::<TILE>());
-            for ((q, ca), cb) in q.iter_mut().zip(fa).zip(fb) {
-                *q &= u8::from(!seg_loud(ca, cb, la, lb));
-            }
-            if !rest_a.is_empty() {
-                q[fa.len()] &= u8::from(!seg_loud(rest_a, rest_b, la, lb));
-            }
+            test.row(&a[r0..r0 + d.nx], &b[r0..r0 + d.nx], &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)]);
         }
     }
 }
@@ -638,6 +735,84 @@ mod tests {
             mark_quiet(&a, &b, d, eps, &mut got);
             assert_eq!(got, mark_quiet_reference(&a, &b, d, eps), "trial {trial}, eps {eps:?}");
         }
+    }
+
+    #[test]
+    fn downsample_with_the_quiet_test_gives_marks_flags_and_the_same_averages() {
+        use crate::fluid::forces::{downsample_pair, downsample_pair_quiet};
+        let mut seed = 0x1234_5677u32;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        // Coarse grids whose fine tiles are partial on every axis, and one of
+        // whole tiles; both upsamplings; tiles seeded with a loud value.
+        for (up, cd) in
+            [(2, Dims::new(7, 5, 9)), (2, Dims::new(12, 8, 4)), (1, Dims::new(29, 19, 21)), (2, Dims::new(1, 1, 1))]
+        {
+            let fd = Dims::new(cd.nx * up, cd.ny * up, cd.nz * up);
+            for eps in [[0.0, 0.0], [0.01, 1e-4], [f32::NAN, -1.0]] {
+                let (mut a, mut b) = (vec![0.0f32; fd.len()], vec![0.0f32; fd.len()]);
+                for _ in 0..6 {
+                    let q = rnd() as usize % fd.len();
+                    let v = [0.005f32, 0.02, -3.0, f32::NAN, 1e-5][rnd() as usize % 5];
+                    if rnd() % 2 == 0 {
+                        a[q] = v;
+                    } else {
+                        b[q] = v;
+                    }
+                }
+                let (mut ca, mut cb) = (vec![7.0f32; cd.len()], vec![7.0f32; cd.len()]);
+                let (mut ra, mut rb) = (vec![0.0f32; cd.len()], vec![0.0f32; cd.len()]);
+                let mut quiet = vec![9u8; tile_dims(fd).len()];
+                let test = QuietTest::new(eps);
+                assert!(downsample_pair_quiet([&a, &b], fd, up, [&mut ca, &mut cb], cd, test, &mut quiet));
+                downsample_pair([&a, &b], fd, up, [&mut ra, &mut rb], cd);
+                assert_eq!(quiet, mark_quiet_reference(&a, &b, fd, eps), "up {up}, {cd:?}, eps {eps:?}");
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!((bits(&ca), bits(&cb)), (bits(&ra), bits(&rb)), "up {up}, {cd:?}");
+            }
+        }
+        // Grids that do not nest: refused, nothing written.
+        let (fd, cd) = (Dims::new(9, 8, 8), Dims::new(4, 4, 4));
+        let (a, mut o, mut q) = (vec![1.0f32; fd.len()], vec![3.0f32; cd.len()], vec![5u8; tile_dims(fd).len()]);
+        let mut o2 = o.clone();
+        assert!(!downsample_pair_quiet([&a, &a], fd, 2, [&mut o, &mut o2], cd, QuietTest::new([0.0; 2]), &mut q));
+        assert!(o.iter().all(|&v| v == 3.0) && q.iter().all(|&v| v == 5));
+    }
+
+    #[test]
+    fn given_quiet_flags_are_used_once_and_only_with_the_same_thresholds() {
+        // A loud sample the given flags do not show: a mark that uses them
+        // leaves its tile (and the ring) inactive, one that reads the fields
+        // does not.
+        let d = Dims::new(24, 24, 24);
+        let mut a = vec![0.0f32; d.len()];
+        a[d.idx(12, 12, 12)] = 5.0;
+        let b = vec![0.0f32; d.len()];
+        let vd = Dims::new(12, 12, 12);
+        let vel = vec![Vec3A::ZERO; vd.len()];
+        let mut act = TileActivity::for_grid(d);
+        let mark = |act: &mut TileActivity, eps: [f32; 2]| {
+            act.mark(&a, &b, d, 0.05, Vec3A::splat(0.5), &vel, vd, 0.1, 0.03, eps);
+            act.active_count()
+        };
+        let eps = [1.0, 0.01];
+        let loud = mark(&mut act, eps);
+        assert!(loud > 0);
+        act.quiet_mut().fill(1);
+        act.give_quiet(eps);
+        assert_eq!(mark(&mut act, eps), 0, "given flags used");
+        assert_eq!(mark(&mut act, eps), loud, "only once");
+        act.quiet_mut().fill(1);
+        act.give_quiet([1.0, 0.02]);
+        assert_eq!(mark(&mut act, eps), loud, "other thresholds: fields read");
+        act.quiet_mut().fill(1);
+        act.give_quiet(eps);
+        act.forget_quiet();
+        assert_eq!(mark(&mut act, eps), loud, "forgotten");
     }
 
     /// The per-tile reach, written out plainly (a reference for `local_reach`).
