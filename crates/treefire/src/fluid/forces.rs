@@ -140,7 +140,7 @@ pub fn downsample_pair_quiet(
     quiet: &mut [u8],
 ) -> bool {
     let t = tile_dims(fd);
-    let nests = up > 0 && TILE % up == 0 && fd == Dims::new(d.nx * up, d.ny * up, d.nz * up);
+    let nests = up > 0 && TILE.is_multiple_of(up) && fd == Dims::new(d.nx * up, d.ny * up, d.nz * up);
     if !nests || quiet.len() < t.len() {
         return false;
     }

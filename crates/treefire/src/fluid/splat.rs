@@ -115,6 +115,93 @@ fn weights_inside(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     Some(out)
 }
 
+/// The splat corners of a point whose eight corners are all inside the
+/// grid: the base cell (corner 0; corner c is at `base + off[c]` of
+/// [`interior_offsets`]) and the normalised weights of corners 0-3 and 4-7.
+struct Interior {
+    base: usize,
+    w: [Vec4; 2],
+}
+
+/// [`weights_inside`] for a point whose corners are all inside the grid, the
+/// same values without the index and weight arrays: the weights w[c] / Σw
+/// with Σw summed in corner order as there. `None` for the other points
+/// (and for Σw ≤ 0, which `weights_inside` drops too).
+#[inline(always)]
+fn interior_weights(d: Dims, h: f32, p: Vec3) -> Option<Interior> {
+    let g = p / h - Vec3::splat(0.5);
+    let ((bx, tx), (by, ty), (bz, tz)) = split3_inside(g);
+    let n = [d.nx as isize, d.ny as isize, d.nz as isize];
+    if !(bx >= 0 && by >= 0 && bz >= 0 && bx + 1 < n[0] && by + 1 < n[1] && bz + 1 < n[2]) {
+        return None;
+    }
+    let (x0, y0, z0) = (1.0 - tx, 1.0 - ty, 1.0 - tz);
+    let xy = Vec4::new(x0, tx, x0, tx) * Vec4::new(y0, y0, ty, ty);
+    let (lo, hi) = (xy * z0, xy * tz);
+    // 0 + w0 = w0, then w1..w7 in order, as `weights_inside`.
+    let sum = lo.x + lo.y + lo.z + lo.w + hi.x + hi.y + hi.z + hi.w;
+    if sum <= 0.0 {
+        return None;
+    }
+    // div8(w, 1, sum): (w·1)/sum = w/sum.
+    let base = d.idx(bx as usize, by as usize, bz as usize);
+    Some(Interior { base, w: [lo / sum, hi / sum] })
+}
+
+/// Offsets of the eight corners from corner 0 in a grid of `d` cells (bit 0
+/// of c: +x, bit 1: +y, bit 2: +z), as [`weights_inside`] orders them.
+#[inline(always)]
+fn interior_offsets(d: Dims) -> [usize; 8] {
+    let (sy, sz) = (d.nx, d.slab());
+    [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1]
+}
+
+/// [`scatter`] of the values `val` (corners 0-3, 4-7) of an [`Interior`]
+/// point into `run` (cells `lo..lo + run.len()`), in corner order.
+#[inline(always)]
+fn scatter_interior(run: &mut [f32], lo: usize, p: &Interior, val: (Vec4, Vec4), d: Dims) {
+    let off = interior_offsets(d);
+    if p.base >= lo && p.base + off[7] - lo < run.len() {
+        let r = &mut run[p.base - lo..=p.base + off[7] - lo];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{
+                __m128, _mm_add_ps, _mm_castpd_ps, _mm_castps_pd, _mm_load_sd, _mm_movehl_ps, _mm_store_sd,
+            };
+            let (v0, v1) = (__m128::from(val.0), __m128::from(val.1));
+            // The x-neighbours of each corner pair are adjacent: one
+            // two-lane add per pair (corners 0-1, 2-3, 4-5, 6-7), the same
+            // IEEE addition per cell as the scalar loop below.
+            // SAFETY: SSE2 is part of x86-64; `r` holds cells 0..=off[7], and
+            // each pair o, o + 1 has o + 1 ≤ off[7], so every 8-byte access
+            // is inside `r`.
+            unsafe {
+                let r = r.as_mut_ptr();
+                let add2 = |o: usize, v: __m128| {
+                    let q = r.add(o) as *mut f64;
+                    let sum = _mm_add_ps(_mm_castpd_ps(_mm_load_sd(q)), v);
+                    _mm_store_sd(q, _mm_castps_pd(sum));
+                };
+                add2(off[0], v0);
+                add2(off[2], _mm_movehl_ps(v0, v0));
+                add2(off[4], v1);
+                add2(off[6], _mm_movehl_ps(v1, v1));
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (&o, x) in off.iter().zip(val.0.to_array().into_iter().chain(val.1.to_array())) {
+            r[o] += x;
+        }
+        return;
+    }
+    let v = [val.0.x, val.0.y, val.0.z, val.0.w, val.1.x, val.1.y, val.1.z, val.1.w];
+    for (&o, &x) in off.iter().zip(&v) {
+        if let Some(c) = (p.base + o).checked_sub(lo).and_then(|c| run.get_mut(c)) {
+            *c += x;
+        }
+    }
+}
+
 /// [`split`] of the three coordinates of a point inside the grid's box
 /// (g ≥ −½ per axis and finite): the same bases and fractions, with one
 /// truncating conversion for all three (`split`'s saturating `as` casts
@@ -238,6 +325,18 @@ impl SplatJob<'_> {
                 continue;
             }
             // Hot points passed `inside` in the scan (the same p).
+            if let Some(w) = interior_weights(self.d, self.h, p) {
+                // Most points: every corner inside, the same values as below.
+                if q > 0.0 {
+                    let e = q * self.dt;
+                    scatter_interior(hs, lo, &w, ((w.w[0] * e) / heat_k, (w.w[1] * e) / heat_k), self.d);
+                }
+                if s > 0.0 {
+                    let a = s * self.dt;
+                    scatter_interior(ss, lo, &w, ((w.w[0] * a) / self.v, (w.w[1] * a) / self.v), self.d);
+                }
+                continue;
+            }
             let Some(c) = weights_inside(self.d, self.h, p) else { continue };
             if q > 0.0 {
                 let e = q * self.dt;
@@ -518,6 +617,36 @@ mod tests {
                 for c in (0..8).filter(|c| a.valid & (1 << c) != 0) {
                     assert_eq!((a.idx[c], a.w[c].to_bits()), (b.idx[c], b.w[c].to_bits()), "{p}, corner {c}");
                 }
+            }
+            // The interior path: only for points with all eight corners,
+            // the same cells and weights, and the same additions into runs
+            // that hold all, some or none of the corners.
+            // (Hot points passed `inside` first, as here.)
+            match (inside(d, h, p).then(|| interior_weights(d, h, p)).flatten(), b) {
+                (Some(w), Some(b)) => {
+                    assert_eq!(b.valid, u8::MAX, "{p}");
+                    let off = interior_offsets(d);
+                    let wb = [w.w[0].to_array(), w.w[1].to_array()].concat();
+                    for c in 0..8 {
+                        assert_eq!((w.base + off[c], wb[c].to_bits()), (b.idx[c], b.w[c].to_bits()), "{p}, corner {c}");
+                    }
+                    let val = [1.0f32, -2.5, 3.25, 1e-3, 7.0, -0.125, 2.0, 9.5];
+                    let v = (Vec4::from_slice(&val[..4]), Vec4::from_slice(&val[4..]));
+                    let (lo, len) =
+                        [(0, d.len()), (b.idx[3], 9), (b.idx[0] + 1, d.slab()), (b.idx[7], 1), (0, b.idx[0])][n % 5];
+                    let start: Vec<f32> = (0..len).map(|q| q as f32 * 0.37 - 4.0).collect();
+                    let (mut x, mut y) = (start.clone(), start);
+                    scatter_interior(&mut x, lo, &w, v, d);
+                    scatter(&mut y, lo, &b, &val);
+                    assert_eq!(
+                        x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        "{p}, run {lo}+{len}"
+                    );
+                }
+                (Some(_), None) => panic!("{p}: interior weights for a point outside"),
+                (None, Some(b)) => assert!(b.valid != u8::MAX, "{p}: an interior point missed"),
+                (None, None) => {}
             }
         }
     }
