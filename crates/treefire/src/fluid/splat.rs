@@ -440,7 +440,9 @@ impl FluidSolver {
                     sc.landed += (q * dt) as f64;
                 }
                 // The slab only balances the runs (any slab gives the same sums).
-                let k = ((p.z * inv_h) as usize).min(d.nz - 1);
+                // (i32 first: one truncation; p.z ≥ 0 inside the box.)
+                let k = ((p.z * inv_h) as i32).max(0) as usize;
+                let k = k.min(d.nz - 1);
                 if k < SPLAT_MAX_SLABS {
                     sc.hist[k] += 1;
                 }
