@@ -182,7 +182,8 @@ fn fused_slab_ring_pass_is_bit_identical_to_the_two_passes() {
         for tiles in [false, true] {
             let (ra, rb, fused) = swirl_run(two_pass(tiles), 1, dt, 12);
             assert!(!fused);
-            for threads in [1, 2, 3] {
+            // (More chunks than busy tile slabs: empty chunks between the cuts.)
+            for threads in [1, 2, 3, 5, 8] {
                 let s = if tiles { AdvectScratch::for_grid(d) } else { AdvectScratch::without_tiles(d.len()) };
                 let (a, b, fused) = swirl_run(s, threads, dt, 12);
                 assert!(fused, "fused pass not taken (dt {dt})");

@@ -20,7 +20,8 @@
 //! only zero-ghost cells that touch the outside take the general one.
 //!
 //! The zero-ghost pass runs *fused* (`fused_pair`): the z-slabs are split into
-//! one contiguous chunk per thread, and each chunk sweeps its slabs upwards,
+//! one contiguous chunk per thread (cut to hold equal shares of the active
+//! tiles), and each chunk sweeps its slabs upwards,
 //! computing pass 1 of slab k + z₊ just before pass 2 of slab k, where
 //! [k + z₋, k + z₊] covers every slab that pass 2 of slab k reads (from the
 //! range of the forward z-displacement). φ̂ and the limiter bounds live only
@@ -702,9 +703,21 @@ impl PairCtx<'_> {
     }
 }
 
+/// Most chunks of the fused pass (more rings share the work of this many).
+const FUSED_MAX_CHUNKS: usize = 64;
+
+/// Relative cost of a slab's active tile against an inactive one in the
+/// fused pass (traced and interpolated against written as 0): the chunk
+/// cuts balance active tiles, with the inactive ones as a small base.
+const ACTIVE_TILE_WEIGHT: u64 = 64;
+
 /// The fused zero-ghost pair pass (module doc): one upward sweep per chunk of
 /// slabs, pass 1 running `zhi` slabs ahead of pass 2 in the chunk's ring of
-/// `r` slots (a power of two ≥ zhi − zlo + 1).
+/// `r` slots (a power of two ≥ zhi − zlo + 1). The chunks are contiguous
+/// runs of slabs cut so that each holds about the same number of active
+/// tiles (the plume fills the box unevenly: equal slab counts left one of
+/// two threads waiting 10-25 % of the pass in the Fig. 1 scene); where the
+/// cuts fall does not change the values.
 fn fused_pair(
     cx: &PairCtx,
     (zlo, zhi): (isize, isize),
@@ -714,28 +727,83 @@ fn fused_pair(
     b_out: &mut [f32],
 ) {
     let d = cx.lay.dims;
-    let (n, sl) = (d.len(), d.slab());
-    let m = d.nz.div_ceil(rings.len());
-    a_out[..n]
-        .par_chunks_mut(m * sl)
-        .zip(b_out[..n].par_chunks_mut(m * sl))
-        .zip(rings.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, ((ao, bo), ring))| {
-            with_avx2!(|| {
-                let (k0, k1) = (c * m, ((c + 1) * m).min(d.nz));
-                let mut next = (k0 as isize + zlo).max(0) as usize;
-                for k in k0..k1 {
-                    let top = ((k as isize + zhi) as usize).min(d.nz - 1);
-                    while next <= top {
-                        ring_pass1(cx, ring, next, r);
-                        next += 1;
-                    }
-                    let o = (k - k0) * sl..(k - k0 + 1) * sl;
-                    ring_pass2(cx, ring, k, r - 1, &mut ao[o.clone()], &mut bo[o]);
-                }
-            })
-        });
+    let n = d.len();
+    let chunks = rings.len().clamp(1, FUSED_MAX_CHUNKS).min(d.nz);
+    let t = cx.tiles;
+    // Work of slab k: its tile slab's active tiles, weighted, plus all its tiles.
+    let work = |k: usize| {
+        let tz = k / TILE;
+        let active =
+            cx.act.map_or(t.slab(), |a| a[tz * t.slab()..(tz + 1) * t.slab()].iter().filter(|&&x| x != 0).count());
+        active as u64 * ACTIVE_TILE_WEIGHT + t.slab() as u64
+    };
+    let mut per_tile_slab = [0u64; 256];
+    let mut cuts = [0usize; FUSED_MAX_CHUNKS + 1];
+    if t.nz <= per_tile_slab.len() {
+        for (tz, w) in per_tile_slab[..t.nz].iter_mut().enumerate() {
+            *w = work(tz * TILE);
+        }
+        let total: u64 = (0..d.nz).map(|k| per_tile_slab[k / TILE]).sum();
+        // Cut c after the slab where the running work reaches c/chunks of the total.
+        let (mut acc, mut c) = (0u64, 1);
+        for k in 0..d.nz {
+            acc += per_tile_slab[k / TILE];
+            while c < chunks && acc * chunks as u64 >= total * c as u64 {
+                cuts[c] = (k + 1).max(cuts[c - 1]);
+                c += 1;
+            }
+        }
+        for cut in &mut cuts[c..chunks] {
+            *cut = d.nz; // (not reached: the running work ends at the total)
+        }
+    } else {
+        for (c, cut) in cuts[..chunks].iter_mut().enumerate() {
+            *cut = c * d.nz / chunks;
+        }
+    }
+    cuts[0] = 0;
+    cuts[chunks] = d.nz;
+    fused_chunks(cx, (zlo, zhi), r, &mut rings[..chunks], &mut a_out[..n], &mut b_out[..n], &cuts[..=chunks]);
+}
+
+/// Runs the chunks of slabs `cuts[c]..cuts[c + 1]` of [`fused_pair`], one ring
+/// each, side by side; `ao`, `bo` start at slab `cuts[0]`.
+fn fused_chunks(
+    cx: &PairCtx,
+    z: (isize, isize),
+    r: usize,
+    rings: &mut [Ring],
+    ao: &mut [f32],
+    bo: &mut [f32],
+    cuts: &[usize],
+) {
+    let sl = cx.lay.dims.slab();
+    if cuts.len() > 2 {
+        let mid = cuts.len() / 2;
+        let at = (cuts[mid] - cuts[0]) * sl;
+        let (al, ar) = ao.split_at_mut(at);
+        let (bl, br) = bo.split_at_mut(at);
+        let (rl, rr) = rings.split_at_mut(mid);
+        rayon::join(
+            || fused_chunks(cx, z, r, rl, al, bl, &cuts[..=mid]),
+            || fused_chunks(cx, z, r, rr, ar, br, &cuts[mid..]),
+        );
+        return;
+    }
+    let (d, (zlo, zhi), ring) = (cx.lay.dims, z, &mut rings[0]);
+    let (k0, k1) = (cuts[0], cuts[1]);
+    with_avx2!(|| {
+        let mut next = (k0 as isize + zlo).max(0) as usize;
+        for k in k0..k1 {
+            let top = ((k as isize + zhi) as usize).min(d.nz - 1);
+            while next <= top {
+                ring_pass1(cx, ring, next, r);
+                next += 1;
+            }
+            let o = (k - k0) * sl..(k - k0 + 1) * sl;
+            ring_pass2(cx, ring, k, r - 1, &mut ao[o.clone()], &mut bo[o]);
+        }
+    })
 }
 
 /// Pass 1 of slab k into ring slot k mod r: φ̂ and the limiter bounds of the
