@@ -173,6 +173,12 @@ impl TileActivity {
         let given = self.quiet_given.take().is_some_and(|g| g.map(f32::to_bits) == eps.map(f32::to_bits));
         if !given {
             mark_quiet(a, b, d, eps, &mut self.quiet[..t.len()]);
+        } else if cfg!(debug_assertions) {
+            // Debug builds (and the tests) check the hand-over: the given
+            // flags are those of these fields (`dist` is scratch until the
+            // distance pass below overwrites it).
+            mark_quiet(a, b, d, eps, &mut self.dist[..t.len()]);
+            assert!(self.dist[..t.len()] == self.quiet[..t.len()], "given quiet flags differ from the fields' own");
         }
         chebyshev_distance(&self.quiet, t, &mut self.dist);
         self.local_reach(h, offset, vel, vd, dx, dt);
@@ -786,8 +792,8 @@ mod tests {
     #[test]
     fn given_quiet_flags_are_used_once_and_only_with_the_same_thresholds() {
         // A loud sample the given flags do not show: a mark that uses them
-        // leaves its tile (and the ring) inactive, one that reads the fields
-        // does not.
+        // leaves its tile (and the ring) inactive (release; a debug build
+        // checks the flags and stops), one that reads the fields does not.
         let d = Dims::new(24, 24, 24);
         let mut a = vec![0.0f32; d.len()];
         a[d.idx(12, 12, 12)] = 5.0;
@@ -804,7 +810,13 @@ mod tests {
         assert!(loud > 0);
         act.quiet_mut().fill(1);
         act.give_quiet(eps);
-        assert_eq!(mark(&mut act, eps), 0, "given flags used");
+        if cfg!(debug_assertions) {
+            // Debug builds test given flags against the fields: wrong ones stop.
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mark(&mut act, eps)));
+            assert!(r.is_err(), "wrong given flags not caught");
+        } else {
+            assert_eq!(mark(&mut act, eps), 0, "given flags used");
+        }
         assert_eq!(mark(&mut act, eps), loud, "only once");
         act.quiet_mut().fill(1);
         act.give_quiet([1.0, 0.02]);
