@@ -65,47 +65,31 @@ fn weights(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
 /// [`weights`] of a point already known to be [`inside`].
 #[inline(always)]
 fn weights_inside(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
+    if let Some(w) = interior_weights(d, h, p) {
+        // Every corner inside (most points): fixed offsets from the base cell.
+        let mut out = Corners { idx: interior_offsets(d).map(|o| w.base + o), w: [0.0; 8], valid: u8::MAX };
+        w.w[0].write_to_slice(&mut out.w[..4]);
+        w.w[1].write_to_slice(&mut out.w[4..]);
+        return Some(out);
+    }
+    // Some corner outside the grid (or Σw ≤ 0, which gives None here too).
     let g = p / h - Vec3::splat(0.5);
     let ((bx, tx), (by, ty), (bz, tz)) = split3_inside(g);
     let n = [d.nx as isize, d.ny as isize, d.nz as isize];
     let mut out = Corners { idx: [0; 8], w: [0.0; 8], valid: 0 };
     let mut sum = 0.0;
-    let weight = |c: usize| {
-        let (dx, dy, dz) = (c & 1, (c >> 1) & 1, c >> 2);
-        let (wx, wy, wz) = (
-            if dx == 1 { tx } else { 1.0 - tx },
-            if dy == 1 { ty } else { 1.0 - ty },
-            if dz == 1 { tz } else { 1.0 - tz },
-        );
-        wx * wy * wz
-    };
-    if bx >= 0 && by >= 0 && bz >= 0 && bx + 1 < n[0] && by + 1 < n[1] && bz + 1 < n[2] {
-        // Every corner inside (most points): fixed offsets from the base cell,
-        // the same weights and sum, without a bounds test per corner.
-        let base = d.idx(bx as usize, by as usize, bz as usize);
-        let (sy, sz) = (d.nx, d.slab());
-        let off = [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1];
-        // The eight products (wx·wy)·wz of `weight`, four per vector.
-        let (x0, y0, z0) = (1.0 - tx, 1.0 - ty, 1.0 - tz);
-        let xy = Vec4::new(x0, tx, x0, tx) * Vec4::new(y0, y0, ty, ty);
-        (xy * z0).write_to_slice(&mut out.w[..4]);
-        (xy * tz).write_to_slice(&mut out.w[4..]);
-        for (c, idx) in out.idx.iter_mut().enumerate() {
-            *idx = base + off[c];
-            sum += out.w[c];
-        }
-        out.valid = u8::MAX;
-    } else {
-        for c in 0..8 {
-            let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
-            let (i, j, k) = (bx + dx, by + dy, bz + dz);
-            if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
-                let w = weight(c);
-                out.idx[c] = d.idx(i as usize, j as usize, k as usize);
-                out.w[c] = w;
-                out.valid |= 1 << c;
-                sum += w;
-            }
+    for c in 0..8 {
+        let (dx, dy, dz) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
+        let (i, j, k) = (bx + dx, by + dy, bz + dz);
+        if i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] {
+            let wx = if dx == 1 { tx } else { 1.0 - tx };
+            let wy = if dy == 1 { ty } else { 1.0 - ty };
+            let wz = if dz == 1 { tz } else { 1.0 - tz };
+            let w = wx * wy * wz;
+            out.idx[c] = d.idx(i as usize, j as usize, k as usize);
+            out.w[c] = w;
+            out.valid |= 1 << c;
+            sum += w;
         }
     }
     if sum <= 0.0 {
@@ -194,12 +178,9 @@ fn scatter_interior(run: &mut [f32], lo: usize, p: &Interior, val: (Vec4, Vec4),
         }
         return;
     }
-    let v = [val.0.x, val.0.y, val.0.z, val.0.w, val.1.x, val.1.y, val.1.z, val.1.w];
-    for (&o, &x) in off.iter().zip(&v) {
-        if let Some(c) = (p.base + o).checked_sub(lo).and_then(|c| run.get_mut(c)) {
-            *c += x;
-        }
-    }
+    // Corners on both sides of the run's ends (few points): `scatter`'s per-corner tests.
+    let c = Corners { idx: off.map(|o| p.base + o), w: [0.0; 8], valid: u8::MAX };
+    scatter(run, lo, &c, &[val.0.x, val.0.y, val.0.z, val.0.w, val.1.x, val.1.y, val.1.z, val.1.w]);
 }
 
 /// [`split`] of the three coordinates of a point inside the grid's box
