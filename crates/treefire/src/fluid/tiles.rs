@@ -456,8 +456,8 @@ fn seg_loud(a: &[f32], b: &[f32], la: i32, lb: i32) -> bool {
     (fa | fb) != 0
 }
 
-/// The quiet test of [`TileActivity::mark`] on one row of both fields at a
-/// time, for a pass that reads the fields anyway: [`QuietTest::row`] clears
+/// The quiet test of [`TileActivity::mark`] on a few rows of both fields at
+/// a time, for a pass that reads the fields anyway: [`QuietTest::rows`] clears
 /// the flag of every tile whose segment of the row is loud; the flags start
 /// at 1 ([`QuietTest::clear`]) and end as `mark` would compute them once
 /// every row has been tested.
@@ -478,23 +478,11 @@ impl QuietTest {
         flags.fill(1);
     }
 
-    /// Tests row `ra`, `rb` (the same row of both fields, all of it) against
-    /// `q`, the flags of its tile row (one per tile along x).
-    #[inline(always)]
-    pub fn row(&self, ra: &[f32], rb: &[f32], q: &mut [u8]) {
-        let ((fa, rest_a), (fb, rest_b)) = (ra.as_chunks::<TILE>(), rb.as_chunks::<TILE>());
-        for ((q, ca), cb) in q.iter_mut().zip(fa).zip(fb) {
-            *q &= u8::from(!seg_loud(ca, cb, self.la, self.lb));
-        }
-        if !rest_a.is_empty() {
-            q[fa.len()] &= u8::from(!seg_loud(rest_a, rest_b, self.la, self.lb));
-        }
-    }
-
-    /// [`Self::row`] of `N` rows of the same tile row at once (the up² fine
-    /// rows under one coarse row): per tile segment, the largest magnitude
-    /// of each lane over the rows is tested, the same flags with one compare
-    /// per segment and field instead of one per row.
+    /// Tests `N` rows of the same tile row of both fields (`ra[r]`, `rb[r]`:
+    /// the same row of a and b, all of it; e.g. the up² fine rows under one
+    /// coarse row) against `q`, the flags of that tile row (one per tile
+    /// along x): per tile segment the largest magnitude of each lane over
+    /// the rows is compared, one compare per segment and field.
     #[inline(always)]
     pub fn rows<const N: usize>(&self, ra: [&[f32]; N], rb: [&[f32]; N], q: &mut [u8]) {
         let n = ra[0].len();
@@ -549,7 +537,7 @@ fn mark_quiet_slab(a: &[f32], b: &[f32], d: Dims, t: Dims, tk: usize, test: Quie
         for j in 0..d.ny {
             let r0 = d.idx(0, j, k);
             // Whole tile segments as fixed-size arrays (the loop vectorises).
-            test.row(&a[r0..r0 + d.nx], &b[r0..r0 + d.nx], &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)]);
+            test.rows([&a[r0..r0 + d.nx]], [&b[r0..r0 + d.nx]], &mut qs[t.nx * (j / TILE)..t.nx * (j / TILE + 1)]);
         }
     }
 }
