@@ -36,7 +36,7 @@
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
-use super::grid::{fclamp, Dims};
+use super::grid::{balanced_cuts, fclamp, Dims};
 use super::sample::{corners2, corners2_zmask, lerp8a, min_max8, Stencil};
 use super::simd::{
     correct_row, face_points8, hat_row, pair_correct8, pair_hat8, row_points8, single_valued8, with_avx2, LANES,
@@ -737,32 +737,8 @@ fn fused_pair(
             cx.act.map_or(t.slab(), |a| a[tz * t.slab()..(tz + 1) * t.slab()].iter().filter(|&&x| x != 0).count());
         active as u64 * ACTIVE_TILE_WEIGHT + t.slab() as u64
     };
-    let mut per_tile_slab = [0u64; 256];
     let mut cuts = [0usize; FUSED_MAX_CHUNKS + 1];
-    if t.nz <= per_tile_slab.len() {
-        for (tz, w) in per_tile_slab[..t.nz].iter_mut().enumerate() {
-            *w = work(tz * TILE);
-        }
-        let total: u64 = (0..d.nz).map(|k| per_tile_slab[k / TILE]).sum();
-        // Cut c after the slab where the running work reaches c/chunks of the total.
-        let (mut acc, mut c) = (0u64, 1);
-        for k in 0..d.nz {
-            acc += per_tile_slab[k / TILE];
-            while c < chunks && acc * chunks as u64 >= total * c as u64 {
-                cuts[c] = (k + 1).max(cuts[c - 1]);
-                c += 1;
-            }
-        }
-        for cut in &mut cuts[c..chunks] {
-            *cut = d.nz; // (not reached: the running work ends at the total)
-        }
-    } else {
-        for (c, cut) in cuts[..chunks].iter_mut().enumerate() {
-            *cut = c * d.nz / chunks;
-        }
-    }
-    cuts[0] = 0;
-    cuts[chunks] = d.nz;
+    balanced_cuts(d.nz, work, chunks, &mut cuts[..=chunks]);
     fused_chunks(cx, (zlo, zhi), r, &mut rings[..chunks], &mut a_out[..n], &mut b_out[..n], &cuts[..=chunks]);
 }
 

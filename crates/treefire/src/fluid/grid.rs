@@ -176,6 +176,29 @@ fn bad(field: &str, value: String, reason: &str) -> ParamError {
     ParamError { field: field.into(), value, reason: reason.into() }
 }
 
+/// Cuts slabs `0..n` into `parts` contiguous runs of about equal total
+/// `weight` (the parallel passes that give each thread one run of slabs):
+/// run r is `cuts[r]..cuts[r + 1]` (maybe empty), `cuts[0] = 0`,
+/// `cuts[parts] = n`; run r − 1 ends after the slab where the running
+/// weight reaches r/parts of the total. `cuts` holds `parts + 1` values.
+pub(crate) fn balanced_cuts(n: usize, weight: impl Fn(usize) -> u64, parts: usize, cuts: &mut [usize]) {
+    let total: u64 = (0..n).map(&weight).sum();
+    cuts[0] = 0;
+    let (mut acc, mut r) = (0u64, 1);
+    for k in 0..n {
+        acc += weight(k);
+        while r < parts && acc * parts as u64 >= total * r as u64 {
+            cuts[r] = (k + 1).max(cuts[r - 1]);
+            r += 1;
+        }
+    }
+    // (The running weight ends at the total, so every cut is set above.)
+    for c in &mut cuts[r..parts] {
+        *c = n;
+    }
+    cuts[parts] = n;
+}
+
 /// Trilinear interpolation position: base index and fraction, in a grid
 /// whose sample `i` sits at coordinate `i` (caller subtracts the offset).
 /// Requires `g ≥ −1` (callers clamp): the floor is then a truncation of
@@ -216,6 +239,32 @@ pub(crate) fn fclamp(v: f32, lo: f32, hi: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn balanced_cuts_split_the_weight_evenly_and_cover_every_slab() {
+        let check = |n: usize, w: &dyn Fn(usize) -> u64, parts: usize| {
+            let mut cuts = vec![usize::MAX; parts + 1];
+            balanced_cuts(n, w, parts, &mut cuts);
+            assert_eq!((cuts[0], cuts[parts]), (0, n));
+            assert!(cuts.windows(2).all(|c| c[0] <= c[1]), "{cuts:?}");
+            cuts
+        };
+        // Even weights: equal runs.
+        assert_eq!(check(12, &|_| 1, 3), [0, 4, 8, 12]);
+        // All the weight in slabs 9 and 10: the cuts fall there.
+        assert_eq!(check(12, &|k| u64::from(k == 9 || k == 10), 2), [0, 10, 12]);
+        // More parts than slabs, and no weight at all: empty runs, still covering.
+        check(3, &|_| 5, 8);
+        check(7, &|_| 0, 4);
+        // Each run's weight within one slab's weight of total/parts.
+        let w = |k: usize| ((k * 37) % 11) as u64;
+        let cuts = check(100, &w, 4);
+        let total: u64 = (0..100).map(w).sum();
+        for r in 0..4 {
+            let run: u64 = (cuts[r]..cuts[r + 1]).map(w).sum();
+            assert!(run.abs_diff(total / 4) <= 10 + 1, "run {r}: {run} of {total}");
+        }
+    }
 
     #[test]
     fn fit_gives_longest_axis_n_and_covers_bounds() {

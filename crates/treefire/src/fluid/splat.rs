@@ -6,7 +6,7 @@ use glam::{Vec3, Vec4};
 
 #[cfg(any(test, not(target_arch = "x86_64")))]
 use super::grid::split;
-use super::grid::Dims;
+use super::grid::{balanced_cuts, Dims};
 use super::sample::sample_clamped;
 use super::solver::FluidSolver;
 
@@ -451,27 +451,11 @@ impl FluidSolver {
         };
         let runs = rayon::current_num_threads().clamp(1, SPLAT_MAX_RUNS).min(d.nz);
         let mut cuts = [0usize; SPLAT_MAX_RUNS + 1];
-        if d.nz <= SPLAT_MAX_SLABS && hot > 0 {
-            let hot = hot as u64;
-            // Cut r after the slab where the running count reaches r/runs of the points.
-            let (mut acc, mut r) = (0u64, 1);
-            for (k, &c) in hist[..d.nz].iter().enumerate() {
-                acc += c as u64;
-                while r < runs && acc * runs as u64 >= hot * r as u64 {
-                    cuts[r] = (k + 1).max(cuts[r - 1]);
-                    r += 1;
-                }
-            }
-            // The count reaches `hot` by the last slab, so every cut is set.
-            debug_assert_eq!(r, runs);
-        } else {
-            // No hot point (nothing to balance), or more slabs than the
-            // histogram holds (not with validated parameters: ≤ 512 slabs).
-            for (r, c) in cuts[..runs].iter_mut().enumerate() {
-                *c = r * d.nz / runs;
-            }
-        }
-        cuts[runs] = d.nz;
+        // Equal shares of the hot points (every one is in `hist[..nz]`); equal
+        // slab counts without any, or with more slabs than the histogram
+        // holds (not with validated parameters: ≤ 512 slabs).
+        let counted = d.nz <= SPLAT_MAX_SLABS && hot > 0;
+        balanced_cuts(d.nz, |k| if counted { hist[k] as u64 } else { 1 }, runs, &mut cuts[..=runs]);
         job.runs(&mut self.heat_src[..d.len()], &mut self.smoke_src[..d.len()], &cuts[..=runs]);
         landed
     }
