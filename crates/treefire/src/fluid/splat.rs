@@ -72,7 +72,13 @@ fn weights_inside(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
         w.w[1].write_to_slice(&mut out.w[4..]);
         return Some(out);
     }
-    // Some corner outside the grid (or Σw ≤ 0, which gives None here too).
+    weights_edge(d, h, p)
+}
+
+/// [`weights_inside`] by the per-corner rule, for a point with some corner
+/// outside the grid (or Σw ≤ 0, which gives None here too).
+#[inline(always)]
+fn weights_edge(d: Dims, h: f32, p: Vec3) -> Option<Corners> {
     let g = p / h - Vec3::splat(0.5);
     let ((bx, tx), (by, ty), (bz, tz)) = split3_inside(g);
     let n = [d.nx as isize, d.ny as isize, d.nz as isize];
@@ -107,10 +113,10 @@ struct Interior {
     w: [Vec4; 2],
 }
 
-/// [`weights_inside`] for a point whose corners are all inside the grid, the
-/// same values without the index and weight arrays: the weights w[c] / Σw
-/// with Σw summed in corner order as there. `None` for the other points
-/// (and for Σw ≤ 0, which `weights_inside` drops too).
+/// The weights of a point whose corners are all inside the grid, without
+/// the index and weight arrays: w[c] / Σw with Σw summed in corner order,
+/// as [`weights_edge`] does. `None` for the other points (and for Σw ≤ 0,
+/// which is dropped either way).
 #[inline(always)]
 fn interior_weights(d: Dims, h: f32, p: Vec3) -> Option<Interior> {
     let g = p / h - Vec3::splat(0.5);
@@ -122,7 +128,7 @@ fn interior_weights(d: Dims, h: f32, p: Vec3) -> Option<Interior> {
     let (x0, y0, z0) = (1.0 - tx, 1.0 - ty, 1.0 - tz);
     let xy = Vec4::new(x0, tx, x0, tx) * Vec4::new(y0, y0, ty, ty);
     let (lo, hi) = (xy * z0, xy * tz);
-    // 0 + w0 = w0, then w1..w7 in order, as `weights_inside`.
+    // 0 + w0 = w0, then w1..w7 in order, as `weights_edge`.
     let sum = lo.x + lo.y + lo.z + lo.w + hi.x + hi.y + hi.z + hi.w;
     if sum <= 0.0 {
         return None;
@@ -133,7 +139,7 @@ fn interior_weights(d: Dims, h: f32, p: Vec3) -> Option<Interior> {
 }
 
 /// Offsets of the eight corners from corner 0 in a grid of `d` cells (bit 0
-/// of c: +x, bit 1: +y, bit 2: +z), as [`weights_inside`] orders them.
+/// of c: +x, bit 1: +y, bit 2: +z), as [`weights_edge`] orders them.
 #[inline(always)]
 fn interior_offsets(d: Dims) -> [usize; 8] {
     let (sy, sz) = (d.nx, d.slab());
@@ -318,7 +324,7 @@ impl SplatJob<'_> {
                 }
                 continue;
             }
-            let Some(c) = weights_inside(self.d, self.h, p) else { continue };
+            let Some(c) = weights_edge(self.d, self.h, p) else { continue };
             if q > 0.0 {
                 let e = q * self.dt;
                 // heat_to_temperature per corner (same operations).
