@@ -9,6 +9,8 @@ use clap::{Parser, Subcommand};
 mod bench_fire;
 mod bench_rods;
 mod bench_table1;
+mod blowup;
+mod fault;
 mod interrupt;
 mod plot;
 mod progress;

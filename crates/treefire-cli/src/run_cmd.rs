@@ -110,7 +110,23 @@ pub fn run(args: &RunArgs) -> Result<()> {
             break;
         }
         world.step(dt);
-        if f % every == 0 || f == frames {
+        crate::fault::inject(&mut world);
+        let output_step = f % every == 0 || f == frames;
+        // Every frame the rods and surfaces, before output the fire grids too:
+        // a blown-up state stops the run before it reaches any file.
+        let health = if output_step { world.check_state_full() } else { world.check_state() };
+        if let Err(blowup) = health {
+            progress.finish();
+            return crate::blowup::finish_failed(
+                &args.out,
+                (&rows, &tree_rows),
+                exporter,
+                (initial_mass, counts, &tree_initial_mass, &scene),
+                blowup,
+                frames,
+            );
+        }
+        if output_step {
             let row = world.metrics();
             csv.push_str(&row.to_csv());
             csv.push('\n');

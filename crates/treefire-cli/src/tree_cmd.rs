@@ -9,7 +9,7 @@ use treefire::model::TreeModel;
 use treefire::params::Params;
 use treefire::tree::generate::{generate, GeneratorSpec, Preset};
 use treefire::tree::import::json::to_json_string;
-use treefire::tree::{load, load_as, TreeFormat};
+use treefire::tree::{load_with, LoadOptions, TreeFormat, Units};
 
 #[derive(Subcommand)]
 pub enum TreeCommand {
@@ -23,6 +23,10 @@ pub enum TreeCommand {
         /// Read as this format instead of detecting it (json, obj, treeqsm, mtg).
         #[arg(long)]
         format: Option<String>,
+        /// Units of the file's coordinates and diameters, LENGTH or LENGTH,DIAMETER
+        /// (m, dm, cm, mm; e.g. cm,mm), overriding what the file says (docs/formats.md).
+        #[arg(long, value_name = "UNITS", value_parser = parse_units)]
+        units: Option<Units>,
     },
     /// Generate a tree from a preset and write it as treefire JSON.
     Generate {
@@ -61,12 +65,15 @@ pub enum TreeCommand {
         /// Read as this format instead of detecting it.
         #[arg(long)]
         format: Option<String>,
+        /// Units of the file's coordinates and diameters, LENGTH or LENGTH,DIAMETER (e.g. cm,mm).
+        #[arg(long, value_name = "UNITS", value_parser = parse_units)]
+        units: Option<Units>,
     },
 }
 
 pub fn run(cmd: TreeCommand) -> Result<()> {
     match cmd {
-        TreeCommand::Info { file, json, format } => info(&file, json, format.as_deref()),
+        TreeCommand::Info { file, json, format, units } => info(&file, json, format.as_deref(), units),
         TreeCommand::Generate { preset, seed, particles, leaves, length, radius, tilt, output } => {
             let preset: Preset = preset.parse().map_err(|e| anyhow::anyhow!("--preset: {e}"))?;
             let mut spec = GeneratorSpec::new(preset, seed);
@@ -86,8 +93,8 @@ pub fn run(cmd: TreeCommand) -> Result<()> {
             eprintln!("wrote {} ({} nodes, {} leaves)", output.display(), graph.len(), graph.leaves().len());
             Ok(())
         }
-        TreeCommand::Convert { input, output, format } => {
-            let loaded = load_tree(&input, format.as_deref())?;
+        TreeCommand::Convert { input, output, format, units } => {
+            let loaded = load_tree(&input, format.as_deref(), units)?;
             for w in &loaded.warnings {
                 eprintln!("warning: {}: {w}", input.display());
             }
@@ -108,11 +115,13 @@ fn parse_format(name: &str) -> Result<TreeFormat> {
     })
 }
 
-fn load_tree(path: &Path, format: Option<&str>) -> Result<treefire::tree::LoadedTree> {
-    Ok(match format {
-        Some(f) => load_as(path, parse_format(f)?)?,
-        None => load(path)?,
-    })
+fn load_tree(path: &Path, format: Option<&str>, units: Option<Units>) -> Result<treefire::tree::LoadedTree> {
+    let format = format.map(parse_format).transpose()?;
+    Ok(load_with(path, &LoadOptions { format, units: units.unwrap_or_default() })?)
+}
+
+fn parse_units(s: &str) -> Result<Units, String> {
+    Units::parse(s)
 }
 
 fn write_json(path: &Path, text: &str) -> Result<()> {
@@ -120,8 +129,8 @@ fn write_json(path: &Path, text: &str) -> Result<()> {
     Ok(())
 }
 
-fn info(file: &Path, json: bool, format: Option<&str>) -> Result<()> {
-    let loaded = load_tree(file, format)?;
+fn info(file: &Path, json: bool, format: Option<&str>, units: Option<Units>) -> Result<()> {
+    let loaded = load_tree(file, format, units)?;
     let params = Params::default();
     let model = TreeModel::build(loaded.graph, &params.mesh, params.combustion.rho)
         .with_context(|| format!("{}: building the branch mesh", file.display()))?;
@@ -142,10 +151,15 @@ fn info(file: &Path, json: bool, format: Option<&str>) -> Result<()> {
     println!("height           {:.3} m", stats.height_m);
     println!("bounds min       {} m", v(stats.bbox_min));
     println!("bounds max       {} m", v(stats.bbox_max));
-    println!("wood mass        {:.4} kg", stats.wood_mass_kg);
+    println!(
+        "wood mass        {:.4} kg ({:.3} L at {} kg/m³; the run's initial wood_mass_kg)",
+        stats.wood_mass_kg,
+        stats.wood_volume_m3 * 1e3,
+        stats.wood_density_kg_m3
+    );
     println!("surface area     {:.4} m²", stats.surface_area_m2);
     for w in &stats.warnings {
-        println!("warning          {w}");
+        println!("repair/warning   {w}");
     }
     Ok(())
 }

@@ -19,6 +19,7 @@ pub mod combustion;
 pub mod coupling;
 pub mod export;
 pub mod fluid;
+pub mod health;
 pub mod interact;
 pub mod mesh;
 pub mod metrics;

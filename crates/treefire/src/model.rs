@@ -18,6 +18,8 @@ pub struct TreeModel {
     pub rest: RodRestState,
     /// The branch surface mesh and its surface elements.
     pub mesh: BranchMesh,
+    /// Wood density the masses were built with, kg m⁻³.
+    pub rho: f32,
 }
 
 /// What `treefire tree info` reports.
@@ -41,8 +43,13 @@ pub struct TreeStats {
     pub bbox_min: [f32; 3],
     /// Upper corner, m.
     pub bbox_max: [f32; 3],
-    /// Wood mass ρ·(skeleton volume), kg.
+    /// Wood mass, kg: Σ M0 of the surface elements, ρ × the branch mesh's wood
+    /// volume — the same number as the first row of a run's `wood_mass_kg`.
     pub wood_mass_kg: f64,
+    /// Wood volume, m³ (`wood_mass_kg` / ρ).
+    pub wood_volume_m3: f64,
+    /// Wood density the mass was computed with, kg m⁻³.
+    pub wood_density_kg_m3: f32,
     /// Branch-mesh surface area, m².
     pub surface_area_m2: f64,
     /// Repairs made while loading.
@@ -55,9 +62,20 @@ impl TreeModel {
         if graph.len() > crate::mesh::MAX_NODES {
             return Err(MeshError::TooManyNodes { nodes: graph.len(), limit: crate::mesh::MAX_NODES });
         }
-        let rest = RodRestState::from_tree(&graph, rho);
+        let mut rest = RodRestState::from_tree(&graph, rho);
         let mesh = BranchMesh::build(&graph, &rest, mesh, rho)?;
-        Ok(TreeModel { graph, rest, mesh })
+        // One wood mass for the tree: the rods carry exactly what the surface
+        // elements burn (Σ M0; the two volumes differ by the mesh's
+        // discretisation, < 1 %).
+        let m0: f64 = mesh.elements.mass.iter().map(|&m| m as f64).sum();
+        rest.scale_mass(m0 / rest.total_mass());
+        Ok(TreeModel { graph, rest, mesh, rho })
+    }
+
+    /// Wood mass, kg: Σ M0 of the surface elements (the one definition used by
+    /// `tree info`, the metrics and the summary).
+    pub fn wood_mass(&self) -> f64 {
+        self.mesh.elements.mass.iter().map(|&m| m as f64).sum()
     }
 
     /// Counts and sizes.
@@ -73,7 +91,9 @@ impl TreeModel {
             height_m: self.graph.height(),
             bbox_min: lo.to_array(),
             bbox_max: hi.to_array(),
-            wood_mass_kg: self.rest.total_mass(),
+            wood_mass_kg: self.wood_mass(),
+            wood_volume_m3: self.wood_mass() / self.rho as f64,
+            wood_density_kg_m3: self.rho,
             surface_area_m2: self.mesh.elements.total_area(),
             warnings,
         }

@@ -73,6 +73,11 @@ impl Default for OutputSpec {
 pub struct TreeSpec {
     /// A tree file (JSON, OBJ, TreeQSM, MTG), relative to the scene file.
     pub file: Option<PathBuf>,
+    /// Units of the file's coordinates and diameters, `LENGTH` or
+    /// `LENGTH,DIAMETER` (`m`, `dm`, `cm`, `mm`; e.g. `"cm,mm"`), overriding what
+    /// the file says (docs/formats.md, "Units of tree files").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
     /// Or a generator preset: `fir`, `deciduous`, `bush`, `stick`.
     pub preset: Option<String>,
     /// Generator seed (default: the scene seed).
@@ -101,6 +106,7 @@ impl Default for TreeSpec {
     fn default() -> Self {
         Self {
             file: None,
+            units: None,
             preset: None,
             seed: None,
             particles: None,
@@ -232,6 +238,18 @@ impl Scene {
                     })
                 }
                 _ => {}
+            }
+            if let Some(u) = &t.units {
+                if t.file.is_none() {
+                    return Err(SceneError::Invalid {
+                        path: path.into(),
+                        message: format!("tree[{i}].units: only a tree `file` has units"),
+                    });
+                }
+                crate::tree::Units::parse(u).map_err(|e| SceneError::Invalid {
+                    path: path.into(),
+                    message: format!("tree[{i}].units: {e}"),
+                })?;
             }
             check_range(&field("scale"), t.scale as f64, 1e-3, 100.0, "").map_err(perr)?;
             check_range(&field("rotation_deg"), t.rotation_deg as f64, -3600.0, 3600.0, "deg").map_err(perr)?;

@@ -44,7 +44,12 @@ impl World {
         let mut trees = Vec::with_capacity(scene.trees.len());
         for (i, spec) in scene.trees.iter().enumerate() {
             let graph = if let Some(file) = &spec.file {
-                let loaded = crate::tree::load(file)?;
+                let units = match &spec.units {
+                    Some(u) => crate::tree::Units::parse(u)
+                        .map_err(|e| BuildError::Invalid(format!("tree[{i}].units: {e}")))?,
+                    None => crate::tree::Units::default(),
+                };
+                let loaded = crate::tree::load_with(file, &crate::tree::LoadOptions { format: None, units })?;
                 warnings.extend(loaded.warnings.into_iter().map(|w| format!("{}: {w}", file.display())));
                 loaded.graph
             } else {

@@ -12,10 +12,16 @@
 /// - `rho`: wood density ρ, kg m⁻³
 /// - `a0`: initial element area A0, m²
 ///
-/// Returns H in m; H = H0 at M = M0 = A0·H0·ρ/2.
+/// Returns H in m, written as H = H0·√(M/M0) with M0 = A0·H0·ρ/2 (the same
+/// expression) so that unburnt wood (M = M0) gives exactly H = H0: no rounding
+/// noise reaches the char layer (Eq. 5) or the pyrolysis-depth metrics.
 #[inline]
 pub fn front_height(m: f32, h0: f32, rho: f32, a0: f32) -> f32 {
-    (2.0 * m.max(0.0) * h0 / (rho * a0)).sqrt()
+    let m0 = a0 * h0 * rho * 0.5;
+    if !(m0 > 0.0) {
+        return 0.0;
+    }
+    h0 * (m.max(0.0) / m0).min(1.0).sqrt()
 }
 
 /// Char-layer thickness [P17 Eq. 5]: H_c = κ·(H0 − H).
@@ -106,6 +112,13 @@ mod tests {
         let (a0, h0, rho) = (1e-4f32, 0.02f32, 800.0f32);
         let m0 = a0 * h0 * rho / 2.0;
         assert!((front_height(m0, h0, rho, a0) - h0).abs() < 1e-7);
+        // Exactly H0 on unburnt wood, whatever the element (no rounding noise).
+        for (a0, h0) in [(1e-4f32, 0.01f32), (3.7e-5, 2.9e-3), (2.2e-3, 0.046), (7.1e-6, 1.3e-4)] {
+            for rho in [450.0f32, 600.0, 800.0] {
+                let m0 = a0 * h0 * rho / 2.0;
+                assert_eq!(front_height(m0, h0, rho, a0), h0, "a0 {a0} h0 {h0} rho {rho}");
+            }
+        }
         assert_eq!(front_height(0.0, h0, rho, a0), 0.0);
         assert!(front_height(m0 / 4.0, h0, rho, a0) < h0);
         assert!((front_height(m0 / 4.0, h0, rho, a0) - h0 / 2.0).abs() < 1e-7);

@@ -91,5 +91,7 @@ pub fn lateral_depth(centroid: Vec3, axis_point: Vec3, normal: Vec3) -> f32 {
 
 /// Initial mass of a surface element, M0 = A0·H0·ρ/2 ([P17] §6.1).
 pub fn initial_mass(area: f32, depth: f32, rho: f32) -> f32 {
-    0.5 * area * depth * rho
+    // The same operations as `SurfaceState::new` (M0 = A0·H0·ρ/2), so the mesh's
+    // mass and the run's initial mass agree to the bit.
+    area * depth * rho / 2.0
 }

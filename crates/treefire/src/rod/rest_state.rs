@@ -8,6 +8,7 @@
 use glam::{Quat, Vec3};
 
 use super::frame::{darboux, root_frame, transported_frame};
+use crate::mesh::chains::NO_CHAIN;
 use crate::tree::TreeGraph;
 
 /// Marks "no parent element".
@@ -25,9 +26,18 @@ pub struct RodRestState {
     pub position: Vec<Vec3>,
     /// Branch radius at each particle, m.
     pub radius: Vec<f32>,
-    /// Mass of each particle, kg: half the wood of every adjacent truncated-cone
-    /// element, ρ·V/2 each, so that Σ mass = ρ · `TreeGraph::wood_volume`.
+    /// Mass of each particle, kg: half the wood of every adjacent element,
+    /// `elem_mass / 2` each.
     pub mass: Vec<f32>,
+    /// Mass of each element, kg: ρ·V of its truncated cone from `elem_start_radius`
+    /// to the child's radius (until [`RodRestState::scale_mass`] matches it to the mesh).
+    pub elem_mass: Vec<f32>,
+    /// Radius at the parent end of each element, m: the parent node's radius, except
+    /// for the first element of a side branch (a child that does not continue the
+    /// parent's chain, `mesh::chains`), which starts at min(r_parent, r_child): the
+    /// branching node's radius is the parent branch's girth, and a twig does not
+    /// flare to it (the branch mesh follows the same rule).
+    pub elem_start_radius: Vec<f32>,
     /// 1 / mass; 0 for the pinned root (particle 0).
     pub inv_mass: Vec<f32>,
     /// First particle (parent node) of each element.
@@ -72,14 +82,21 @@ impl RodRestState {
         let mut rest_darboux = Vec::with_capacity(ne);
         let mut pair_mean_length = Vec::with_capacity(ne);
         let rho = wood_density as f64;
+        let chains = crate::mesh::chains::Chains::build(graph);
+        let mut elem_mass = Vec::with_capacity(ne);
+        let mut elem_start_radius = Vec::with_capacity(ne);
         for b in 1..n {
             let a = graph.parent(b).expect("non-root node has a parent");
             let e = b - 1;
             let h = position[b] - position[a];
             let l = h.length();
-            let half = 0.5 * rho * frustum_volume(l as f64, radius[a] as f64, radius[b] as f64);
-            mass64[a] += half;
-            mass64[b] += half;
+            let side = chains.home_index[b] == 1 && chains.parent_chain[chains.home_chain[b] as usize] != NO_CHAIN;
+            let ra = if side { radius[a].min(radius[b]) } else { radius[a] };
+            let m = rho * frustum_volume(l as f64, ra as f64, radius[b] as f64);
+            elem_mass.push(m as f32);
+            elem_start_radius.push(ra);
+            mass64[a] += 0.5 * m;
+            mass64[b] += 0.5 * m;
             let (q, pe) = if a == 0 {
                 (root_frame(h), NO_ELEMENT)
             } else {
@@ -104,6 +121,8 @@ impl RodRestState {
             position,
             radius,
             mass,
+            elem_mass,
+            elem_start_radius,
             inv_mass,
             elem_a,
             elem_b,
@@ -124,6 +143,20 @@ impl RodRestState {
     /// Number of rod elements.
     pub fn element_count(&self) -> usize {
         self.elem_a.len()
+    }
+
+    /// Scales every particle and element mass by `factor` (> 0, finite): used to
+    /// make the rods carry exactly the wood of the branch mesh (`TreeModel::build`).
+    pub fn scale_mass(&mut self, factor: f64) {
+        if !(factor.is_finite() && factor > 0.0) {
+            return;
+        }
+        for m in self.mass.iter_mut().chain(self.elem_mass.iter_mut()) {
+            *m = (*m as f64 * factor) as f32;
+        }
+        for (im, &m) in self.inv_mass.iter_mut().zip(&self.mass).skip(1) {
+            *im = if m > 0.0 { 1.0 / m } else { 0.0 };
+        }
     }
 
     /// Total particle mass, kg (f64 sum).

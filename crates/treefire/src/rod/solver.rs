@@ -184,8 +184,10 @@ impl RodState {
         let mut rest_radius = Vec::with_capacity(ne);
         for e in 0..ne {
             let (a, b) = (rest.elem_a[e] as usize, rest.elem_b[e] as usize);
-            rest_elem_mass.push(rho * frustum_volume(rest.rest_length[e], rest.radius[a], rest.radius[b]));
-            rest_radius.push(0.5 * (rest.radius[a] + rest.radius[b]));
+            let ra = rest.elem_start_radius.get(e).copied().unwrap_or(rest.radius[a]);
+            let m = rest.elem_mass.get(e).copied().unwrap_or_else(|| rho * frustum_volume(rest.rest_length[e], ra, rest.radius[b]));
+            rest_elem_mass.push(m);
+            rest_radius.push(0.5 * (ra + rest.radius[b]));
         }
         let parent: Vec<u32> = rest.parent_element.iter().map(|&p| if p == NO_ELEMENT { GROUND } else { p }).collect();
         let parent_for_solver = parent.clone();

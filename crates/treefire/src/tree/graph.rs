@@ -19,6 +19,9 @@ pub const MERGE_DISTANCE: f32 = 1e-6;
 /// `tests/import_far_coordinates_hang.rs`). Georeferenced scans must be recentred.
 pub const MAX_COORDINATE: f32 = 1e5;
 
+/// Shortest edge [`TreeGraph::merged_short_edges`] keeps, whatever the radius, m.
+pub const MIN_SEGMENT_LENGTH: f32 = 0.002;
+
 /// Largest branch radius, m (the thickest trunks are ≈ 6 m in radius).
 pub const MAX_RADIUS: f32 = 100.0;
 
@@ -390,6 +393,65 @@ impl TreeGraph {
                 std::f64::consts::PI * (r1 + r2) * ((r1 - r2).powi(2) + h * h).sqrt()
             })
             .sum()
+    }
+
+    /// The tree with every edge shorter than its branch merged into its parent
+    /// node: an edge parent → c is merged (c's children and leaves move to the
+    /// parent, c's own point is dropped) when it is shorter than
+    /// max(r_c, [`MIN_SEGMENT_LENGTH`]), r_c the radius at c. Walks from the root,
+    /// measuring from the node kept, so a run of tiny segments is resampled at
+    /// about that spacing. Returns the tree and the number of nodes merged.
+    ///
+    /// Why: a rod element shorter than its own radius is not a slender rod, and
+    /// its strain (a displacement over its length) is dominated by single-precision
+    /// rounding of the particle positions (|x|·2⁻²⁴ / l: 2 units of
+    /// `RodParams::strain_unit` for a 0.35 mm element at 4 m). Laser-scan models
+    /// (TreeQSM split points a few µm from a cylinder end) and digitised files
+    /// have many such edges; they broke at rest. Wood volume changes by the
+    /// volume of the merged slivers (reported by the importers).
+    pub fn merged_short_edges(&self) -> (TreeGraph, usize) {
+        let n = self.len();
+        let mut rep = vec![0u32; n];
+        let mut nodes = Vec::with_capacity(n);
+        let mut parent = Vec::with_capacity(n);
+        let mut source_index = Vec::with_capacity(n);
+        nodes.push(self.nodes[0]);
+        parent.push(u32::MAX);
+        source_index.push(self.source_index[0]);
+        let mut merged = 0;
+        for i in 1..n {
+            let p = rep[self.parent[i] as usize];
+            let nd = self.nodes[i];
+            let limit = nd.radius.max(MIN_SEGMENT_LENGTH);
+            if nd.position.distance(nodes[p as usize].position) < limit {
+                rep[i] = p;
+                merged += 1;
+            } else {
+                rep[i] = nodes.len() as u32;
+                nodes.push(nd);
+                parent.push(p);
+                source_index.push(self.source_index[i]);
+            }
+        }
+        if merged == 0 || nodes.len() < 2 {
+            return (self.clone(), 0);
+        }
+        let leaves = self.leaves.iter().map(|l| Leaf { node: rep[l.node as usize], ..*l }).collect();
+        // Parents still precede children (kept nodes are appended in the old
+        // breadth-first order), but the order is no longer breadth-first: rebuild.
+        let raw = RawTree {
+            nodes: nodes.clone(),
+            parents: parent.iter().map(|&p| (p != u32::MAX).then_some(p as usize)).collect(),
+            leaves,
+        };
+        match TreeGraph::from_parents(raw) {
+            Ok(b) => {
+                let mut g = b.graph;
+                g.source_index = g.source_index.iter().map(|&s| source_index[s as usize]).collect();
+                (g, merged)
+            }
+            Err(_) => (self.clone(), 0),
+        }
     }
 
     /// The same tree scaled by `scale`, rotated by `rotation` about the root

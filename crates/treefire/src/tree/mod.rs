@@ -11,4 +11,4 @@ pub mod graph;
 pub mod import;
 
 pub use graph::{BuiltTree, GraphError, Leaf, RawTree, TreeGraph, TreeNode};
-pub use import::{load, load_as, ImportError, LoadedTree, TreeFormat};
+pub use import::{load, load_as, load_with, ImportError, LoadOptions, LoadedTree, TreeFormat, Units};

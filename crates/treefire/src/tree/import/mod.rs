@@ -101,7 +101,18 @@ pub fn finish(
     match TreeGraph::from_parents(raw) {
         Ok(built) => {
             warnings.extend(built.warnings);
-            Ok(LoadedTree { graph: built.graph, warnings, format })
+            let before = built.graph.wood_volume();
+            let (graph, merged) = built.graph.merged_short_edges();
+            if merged > 0 {
+                warnings.push(format!(
+                    "merged {merged} node(s) whose edge was shorter than its branch radius (at least {} mm): \
+                     wood volume {:.3} -> {:.3} L",
+                    crate::tree::graph::MIN_SEGMENT_LENGTH * 1e3,
+                    before * 1e3,
+                    graph.wood_volume() * 1e3
+                ));
+            }
+            Ok(LoadedTree { graph, warnings, format })
         }
         Err(source) => {
             let line = source.node().and_then(|n| node_line.get(n).copied());
@@ -165,27 +176,176 @@ pub fn detect(path: &Path, text: &str) -> Option<TreeFormat> {
     None
 }
 
+/// Units of a tree file's lengths (coordinates) and diameters, in metres per
+/// file unit, given by the user (`--units`, a scene's `units`) to override
+/// what the file says or what its format assumes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Units {
+    /// Metres per coordinate unit.
+    pub length: Option<f64>,
+    /// Metres per diameter (or radius) unit.
+    pub diameter: Option<f64>,
+}
+
+impl Units {
+    /// Metres per unit of `m`, `cm` or `mm`.
+    pub fn unit(name: &str) -> Option<f64> {
+        match name.trim() {
+            "m" => Some(1.0),
+            "dm" => Some(0.1),
+            "cm" => Some(0.01),
+            "mm" => Some(0.001),
+            _ => None,
+        }
+    }
+
+    /// Parses `LENGTH` or `LENGTH,DIAMETER` (each `m`, `dm`, `cm` or `mm`), e.g. `cm,mm`.
+    /// A single unit sets both.
+    pub fn parse(s: &str) -> Result<Units, String> {
+        let parts: Vec<&str> = s.split(',').collect();
+        let bad = |u: &str| format!("unit `{}`: use m, dm, cm or mm (LENGTH or LENGTH,DIAMETER, e.g. cm,mm)", u.trim());
+        match parts.as_slice() {
+            [l] => {
+                let l = Units::unit(l).ok_or_else(|| bad(l))?;
+                Ok(Units { length: Some(l), diameter: Some(l) })
+            }
+            [l, d] => Ok(Units {
+                length: Some(Units::unit(l).ok_or_else(|| bad(l))?),
+                diameter: Some(Units::unit(d).ok_or_else(|| bad(d))?),
+            }),
+            _ => Err(format!("`{s}`: expected LENGTH or LENGTH,DIAMETER (e.g. cm,mm)")),
+        }
+    }
+
+    /// True when nothing is overridden.
+    pub fn is_empty(&self) -> bool {
+        self.length.is_none() && self.diameter.is_none()
+    }
+}
+
+/// How to read a tree file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadOptions {
+    /// Read as this format instead of detecting it.
+    pub format: Option<TreeFormat>,
+    /// Units that override the file's own (MTG, JSON, OBJ; TreeQSM is always metres
+    /// unless overridden).
+    pub units: Units,
+}
+
 /// Loads a tree file of any supported format.
 pub fn load(path: &Path) -> Result<LoadedTree, ImportError> {
-    let text = read_text(path)?;
-    let format = detect(path, &text).ok_or_else(|| ImportError::UnknownFormat { path: path.to_path_buf() })?;
-    parse_as(path, &text, format)
+    load_with(path, &LoadOptions::default())
 }
 
 /// Loads a tree file as the given format.
 pub fn load_as(path: &Path, format: TreeFormat) -> Result<LoadedTree, ImportError> {
+    load_with(path, &LoadOptions { format: Some(format), ..Default::default() })
+}
+
+/// Loads a tree file with options (format, units).
+pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<LoadedTree, ImportError> {
     let text = read_text(path)?;
-    parse_as(path, &text, format)
+    let format = match opts.format {
+        Some(f) => f,
+        None => detect(path, &text).ok_or_else(|| ImportError::UnknownFormat { path: path.to_path_buf() })?,
+    };
+    parse_with(path, &text, format, &opts.units)
 }
 
 /// Parses text already read from `path` as `format`.
 pub fn parse_as(path: &Path, text: &str, format: TreeFormat) -> Result<LoadedTree, ImportError> {
-    match format {
-        TreeFormat::Json => json::parse(path, text),
-        TreeFormat::Obj => obj::parse(path, text),
-        TreeFormat::TreeQsm => treeqsm::parse(path, text),
-        TreeFormat::Mtg => mtg::parse(path, text),
+    parse_with(path, text, format, &Units::default())
+}
+
+/// Parses text already read from `path` as `format`, with unit overrides.
+pub fn parse_with(path: &Path, text: &str, format: TreeFormat, units: &Units) -> Result<LoadedTree, ImportError> {
+    let mut loaded = match format {
+        TreeFormat::Mtg => mtg::parse_with(path, text, units)?,
+        _ => {
+            let mut l = match format {
+                TreeFormat::Json => json::parse(path, text)?,
+                TreeFormat::Obj => obj::parse(path, text)?,
+                _ => treeqsm::parse(path, text)?,
+            };
+            if !units.is_empty() {
+                if format == TreeFormat::Json {
+                    return Err(ImportError::invalid(
+                        path,
+                        "a treefire JSON file carries its own \"units\"; a units override applies to MTG, OBJ and TreeQSM files",
+                    ));
+                }
+                l.graph = rescaled(&l.graph, units, format, &mut l.warnings);
+            }
+            l
+        }
+    };
+    loaded.warnings.extend(plausibility_warnings(&loaded.graph));
+    Ok(loaded)
+}
+
+/// Applies a unit override to a format that has one unit for everything
+/// (JSON and OBJ: their own unit; TreeQSM: metres): coordinates scale by the
+/// length factor, radii by the diameter factor.
+fn rescaled(g: &TreeGraph, units: &Units, format: TreeFormat, warnings: &mut Vec<String>) -> TreeGraph {
+    let (l, d) = (units.length.unwrap_or(1.0), units.diameter.or(units.length).unwrap_or(1.0));
+    warnings.push(format!(
+        "units overridden: coordinates x{l}, radii x{d} of the {} file's values",
+        format.name()
+    ));
+    let mut raw = RawTree::from(g.clone());
+    for n in &mut raw.nodes {
+        n.position *= l as f32;
+        n.radius *= d as f32;
     }
+    for lf in &mut raw.leaves {
+        lf.position *= l as f32;
+        lf.area *= (l * l) as f32;
+    }
+    TreeGraph::from_parents(raw).map(|b| b.graph).unwrap_or_else(|_| g.clone())
+}
+
+/// Slenderest real trunks: height over base diameter, below which a warning says
+/// the diameters are probably in a unit 10× too large (baobabs reach ≈ 2.5–4; the
+/// stoutest conifers and broadleaves ≈ 10).
+pub const MIN_SLENDERNESS: f32 = 3.0;
+
+/// Largest plausible form factor V / (π r0² H): the wood of a whole tree against
+/// the cylinder of its base radius and height (stems alone 0.4–0.6; with a big
+/// crown up to ≈ 1).
+pub const MAX_FORM_FACTOR: f64 = 2.0;
+
+/// Warnings about a tree whose size is implausible for a real tree: a trunk too
+/// thick for its height (H / D < [`MIN_SLENDERNESS`]), or more wood than
+/// [`MAX_FORM_FACTOR`] times its base cylinder. Each says what it measured and the
+/// usual cause (diameters in mm read as cm).
+pub fn plausibility_warnings(g: &TreeGraph) -> Vec<String> {
+    let mut w = Vec::new();
+    let h = g.height();
+    let d = 2.0 * g.node(0).radius;
+    if h > 0.0 && h < MIN_SLENDERNESS * d {
+        w.push(format!(
+            "implausible size: the trunk base is {:.3} m thick for a {:.3} m tall tree (height/diameter {:.2}, real \
+             trees > {MIN_SLENDERNESS}); are the diameters in a smaller unit than the coordinates (MTG: \
+             `# diameter_units: mm`, a .drf with DiameterUnit, or --units cm,mm)?",
+            d,
+            h,
+            h / d
+        ));
+    }
+    let v = g.wood_volume();
+    let cyl = std::f64::consts::PI * (g.node(0).radius as f64).powi(2) * h as f64;
+    if cyl > 0.0 && v > MAX_FORM_FACTOR * cyl {
+        w.push(format!(
+            "implausible size: {:.4} m³ of wood ({:.0} kg at 600 kg/m³) is {:.1}x the cylinder of the trunk base \
+             radius and tree height (real trees < {MAX_FORM_FACTOR}); are branch radii too large, or the root not at \
+             the trunk base?",
+            v,
+            v * 600.0,
+            v / cyl
+        ));
+    }
+    w
 }
 
 /// Converts a Z-up point or direction to treefire's Y-up frame:

@@ -15,7 +15,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{finish, pipe_model_radii, z_up_to_y_up, ImportError, LoadedTree, TreeFormat};
+use super::{finish, pipe_model_radii, z_up_to_y_up, ImportError, LoadedTree, TreeFormat, Units};
 use crate::tree::graph::{RawTree, TreeNode};
 
 /// Radius given to a tip segment without a diameter feature, m (see the OBJ importer).
@@ -41,33 +41,119 @@ struct Entity {
 
 /// Parses an MTG file. Errors name the file and line.
 pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
+    parse_with(path, text, &Units::default())
+}
+
+/// Metres per unit of a `# units:`-style comment value.
+fn unit_of(path: &Path, line: usize, v: &str) -> Result<(f64, String), ImportError> {
+    let v = v.trim();
+    Units::unit(v)
+        .map(|m| (m, v.to_string()))
+        .ok_or_else(|| ImportError::parse(path, line, format!("units `{}`: use m, dm, cm or mm", short(v))))
+}
+
+/// The value of a comment `# KEY: v` (or `# KEY = v`, any case) on a line.
+fn comment_value<'a>(l: &'a str, key: &str) -> Option<&'a str> {
+    let c = l.find('#').map(|i| l[i + 1..].trim())?;
+    let rest = c.get(..key.len()).filter(|h| h.eq_ignore_ascii_case(key)).map(|_| c[key.len()..].trim_start())?;
+    rest.strip_prefix(':').or_else(|| rest.strip_prefix('='))
+}
+
+/// `DiameterUnit = N` of an AMAPmod/OpenAlea dressing file (.drf): diameters are
+/// in 1/N of the length unit. Returns N and its line.
+fn drf_diameter_unit(text: &str) -> Option<Result<(f64, usize), usize>> {
+    for (k, l) in text.lines().enumerate() {
+        let body = l.split('#').next().unwrap_or("");
+        let Some((key, v)) = body.split_once('=') else { continue };
+        if key.trim().eq_ignore_ascii_case("DiameterUnit") {
+            return Some(match v.trim().parse::<f64>() {
+                Ok(n) if n.is_finite() && n > 0.0 => Ok((n, k + 1)),
+                _ => Err(k + 1),
+            });
+        }
+    }
+    None
+}
+
+/// The dressing file that goes with `path`: `NAME.drf` beside it, else the only
+/// `.drf` in its folder.
+fn find_drf(path: &Path) -> Option<std::path::PathBuf> {
+    let same = path.with_extension("drf");
+    if same.is_file() {
+        return Some(same);
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut found = std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| {
+        p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("drf")) && p.is_file()
+    });
+    let first = found.next()?;
+    found.next().is_none().then_some(first)
+}
+
+/// Metres per coordinate unit and per diameter unit, from (first wins): the
+/// caller's override; the comments `# length_units:`, `# diameter_units:` and
+/// `# units:` (both, where the other two are absent); `DiameterUnit` of the
+/// dressing file beside the MTG (diameters in 1/N of the length unit); else
+/// centimetres for both, with a warning.
+fn resolve_units(
+    path: &Path,
+    lines: &[&str],
+    over: &Units,
+    warnings: &mut Vec<String>,
+) -> Result<(f64, f64), ImportError> {
+    let (mut both, mut length, mut diameter) = (None, None, None);
+    for (k, l) in lines.iter().enumerate() {
+        if let Some(v) = comment_value(l, "length_units") {
+            length = Some(unit_of(path, k + 1, v)?);
+        } else if let Some(v) = comment_value(l, "diameter_units") {
+            diameter = Some(unit_of(path, k + 1, v)?);
+        } else if let Some(v) = comment_value(l, "units") {
+            both = Some(unit_of(path, k + 1, v)?);
+        }
+    }
+    let header_len = length.clone().or(both.clone());
+    let len = match (over.length, &header_len) {
+        (Some(m), _) => m,
+        (None, Some((m, _))) => *m,
+        (None, None) => 0.01,
+    };
+    if let Some(m) = over.diameter {
+        return Ok((len, m));
+    }
+    if let Some((m, _)) = diameter.or(both) {
+        return Ok((len, m));
+    }
+    if let Some(drf) = find_drf(path) {
+        match std::fs::read_to_string(&drf).ok().as_deref().and_then(drf_diameter_unit) {
+            Some(Ok((n, line))) => {
+                warnings.push(format!(
+                    "diameters in 1/{n} of the length unit (DiameterUnit = {n}, {}:{line})",
+                    drf.display()
+                ));
+                return Ok((len, len / n));
+            }
+            Some(Err(line)) => {
+                return Err(ImportError::parse(&drf, line, "DiameterUnit must be a positive number"));
+            }
+            None => {}
+        }
+    }
+    if over.length.is_none() && header_len.is_none() {
+        warnings.push(
+            "no units given (`# units:`, `# length_units:`/`# diameter_units:`, a .drf file or --units): \
+             assumed coordinates and diameters in centimetres"
+                .to_string(),
+        );
+    }
+    Ok((len, len))
+}
+
+/// Parses an MTG file with unit overrides. Errors name the file and line.
+pub fn parse_with(path: &Path, text: &str, units: &Units) -> Result<LoadedTree, ImportError> {
     let lines: Vec<&str> = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
     let mut warnings = Vec::new();
 
-    // Units hint: a comment `# units: cm` (also `=`), anywhere.
-    let mut units: Option<(f64, &str)> = None;
-    for (k, l) in lines.iter().enumerate() {
-        if let Some(c) = l.find('#').map(|i| &l[i + 1..]) {
-            let c = c.trim();
-            let after = c.get(..5).filter(|h| h.eq_ignore_ascii_case("units")).map(|_| c[5..].trim_start());
-            if let Some(v) = after.and_then(|a| a.strip_prefix(':').or_else(|| a.strip_prefix('='))) {
-                let v = v.trim();
-                units = Some(match v {
-                    "m" => (1.0, "m"),
-                    "cm" => (0.01, "cm"),
-                    "mm" => (0.001, "mm"),
-                    _ => return Err(ImportError::parse(path, k + 1, format!("units `{}`: use m, cm or mm", short(v)))),
-                });
-            }
-        }
-    }
-    let scale = match units {
-        Some((s, _)) => s,
-        None => {
-            warnings.push("no `# units:` comment: assumed coordinates and diameters in centimetres".to_string());
-            0.01
-        }
-    };
+    let (scale, dia_scale) = resolve_units(path, &lines, units, &mut warnings)?;
 
     // Sections.
     let section_of = |l: &str| -> Option<&'static str> {
@@ -379,7 +465,7 @@ pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
             TIP_RADIUS * 1000.0
         ));
     }
-    let given_m: Vec<Option<f64>> = given.iter().map(|r| r.map(|r| r * scale)).collect();
+    let given_m: Vec<Option<f64>> = given.iter().map(|r| r.map(|r| r * dia_scale)).collect();
     let radii = pipe_model_radii(&parents, &given_m, TIP_RADIUS);
     let nodes = positions
         .iter()
