@@ -80,6 +80,9 @@ fn main() -> ExitCode {
         eprintln!("error: internal error (a bug, please report): {}{at}", msg.replace('\n', " "));
     }));
     let cli = Cli::parse();
+    if matches!(cli.command, Command::View(_) | Command::Render(_)) {
+        private_runtime_dir();
+    }
     let result = match cli.command {
         Command::Run(a) => run_cmd::run(&a),
         Command::Sweep(a) => sweep_cmd::run(&a),
@@ -104,9 +107,34 @@ fn main() -> ExitCode {
     }
 }
 
+/// Mesa's and winit's Wayland/X code print `error: XDG_RUNTIME_DIR is invalid or
+/// not set in the environment.` on every adapter they open when the variable is
+/// missing (a headless or `su` shell). Where it is unset or not a folder, point it
+/// at a private `treefire-runtime-UID` folder under the temporary directory
+/// (mode 0700, as the XDG spec asks). Runs before any thread starts.
+fn private_runtime_dir() {
+    let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
+    if ok {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+        let uid = std::fs::metadata("/proc/self").map(|m| m.uid()).unwrap_or(0);
+        let dir = std::env::temp_dir().join(format!("treefire-runtime-{uid}"));
+        let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        let mine = std::fs::metadata(&dir).is_ok_and(|m| m.is_dir() && m.uid() == uid);
+        if mine {
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+            // `main` calls this before any other thread exists.
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
 /// The error and its causes on one line, each cause once (errors that print
 /// their source inside their own message would otherwise repeat it).
-fn one_line(e: &anyhow::Error) -> String {
+pub(crate) fn one_line(e: &anyhow::Error) -> String {
     let mut msg = String::new();
     for cause in e.chain() {
         let s = cause.to_string().replace('\n', " ");

@@ -22,7 +22,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "treefire-render")]
     pub out: PathBuf,
     /// Frames per second of simulated time.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub fps: f32,
     /// Image width, px.
     #[arg(long, default_value_t = 1280)]
@@ -31,7 +31,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 720)]
     pub height: u32,
     /// Simulated seconds (overrides the scene's simulation.duration).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f32>,
     /// No progress lines on stderr.
     #[arg(long, short)]
@@ -64,13 +64,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let steps = (scene.simulation.duration / dt).round() as u64;
     let frame_dt = 1.0 / args.fps as f64;
     if !args.quiet {
+        let images = (scene.simulation.duration as f64 * args.fps as f64).floor() as u64 + 1;
         eprintln!(
-            "treefire render: {} step(s) of {dt} s, {:.1} frames/s, {}x{} on {}",
-            steps,
+            "treefire render: {images} image(s) ({:.1} s at {:.1} frames/s; change with --duration and --fps), {} \
+             step(s) of {dt} s, {}x{} on {}, into {}",
+            scene.simulation.duration,
             args.fps,
+            steps,
             args.width,
             args.height,
-            off.adapter_name()
+            off.adapter_name(),
+            args.out.display()
         );
     }
     let (mut frame, mut next_t, mut last_t) = (0u32, 0.0f64, 0.0f64);

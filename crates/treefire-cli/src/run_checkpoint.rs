@@ -16,7 +16,7 @@ use treefire::world::World;
 #[derive(Args, Clone, Debug, Default)]
 pub struct CheckpointArgs {
     /// Write the full simulation state to OUT/checkpoint.tfck every S simulated seconds (and at the end).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub checkpoint_every: Option<f32>,
     /// Continue the run whose output folder DIR holds a checkpoint.tfck; outputs go to DIR.
     #[arg(long, value_name = "DIR")]
@@ -95,12 +95,17 @@ pub struct Checkpointer {
 impl Checkpointer {
     /// From `--checkpoint-every S` with time step `dt` (s), into `out`.
     pub fn new(args: &CheckpointArgs, dt: f32, frames: u64, out: &Path) -> Result<Self> {
-        let every = match args.checkpoint_every {
+        let every = Self::check(args, dt)?;
+        Ok(Checkpointer { every, last: frames, path: out.join(CHECKPOINT_FILE) })
+    }
+
+    /// Checks `--checkpoint-every` against the time step `dt` (s): frames between checkpoints.
+    pub fn check(args: &CheckpointArgs, dt: f32) -> Result<Option<u64>> {
+        Ok(match args.checkpoint_every {
             None => None,
             Some(s) if s.is_finite() && s >= dt && s <= 1e6 => Some(((s / dt).round() as u64).max(1)),
             Some(s) => bail!("--checkpoint-every {s}: must be between the time step ({dt} s) and 1e6 s"),
-        };
-        Ok(Checkpointer { every, last: frames, path: out.join(CHECKPOINT_FILE) })
+        })
     }
 
     /// After frame `f` (its metrics row, if any, already in `rows`): writes the

@@ -22,7 +22,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "treefire-out")]
     pub out: PathBuf,
     /// Simulated seconds (overrides the scene's simulation.duration).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f32>,
     /// No progress bar or lines on stderr.
     #[arg(long, short)]
@@ -52,6 +52,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         scene.output.export = list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
     }
     let exports = ExportSet::parse(&scene.output.export).context("--export")?;
+    // Every option refused before any work or output.
+    crate::run_checkpoint::Checkpointer::check(&args.checkpoint, scene.simulation.dt)?;
     prepare_out_dir(&args.out)?;
     let stop = crate::interrupt::StopFlags::install()?;
     let scene_name = args.scene.as_deref().unwrap_or(Path::new("default scene")).display().to_string();
@@ -70,12 +72,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let tree_initial_mass: Vec<f64> = world.trees.iter().map(|t| t.initial_mass()).collect();
     if !args.quiet {
         eprintln!(
-            "treefire run: {} tree(s), {} particles, {} vertices, {} leaves; fire grid {:?}; {frames} frames of {dt} s",
+            "treefire run: {} tree(s), {} particles, {} vertices, {} leaves; fire grid {}; {frames} frames of {dt} s",
             world.trees.len(),
             counts[0],
             counts[1],
             counts[2],
-            world.fluid.domain().dims
+            grid_text(world.fluid.domain())
         );
     }
     let mut rows: Vec<MetricsRow> = match &resume {
@@ -186,6 +188,12 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<()> {
     std::fs::write(&probe, b"").with_context(|| format!("{}: output folder is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
+}
+
+/// `24 x 48 x 28 cells of 0.050 m` (scalars upsampled 2x), for the user.
+pub(crate) fn grid_text(d: &treefire::fluid::FluidDomain) -> String {
+    let up = if d.upsample > 1 { format!(", scalars {}x finer", d.upsample) } else { String::new() };
+    format!("{} x {} x {} cells of {:.3} m{up}", d.dims.nx, d.dims.ny, d.dims.nz, d.dx)
 }
 
 /// `3.57 s`, or `never` for an event that did not happen.

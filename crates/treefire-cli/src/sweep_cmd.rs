@@ -156,6 +156,11 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         bail!("{n} cases: more than 100000 combinations");
     }
     if args.list {
+        // The listed cases are the ones a run would accept: every case's scene loads.
+        let scene_path = args.scene.canonicalize().with_context(|| format!("{}: cannot read", args.scene.display()))?;
+        for k in 0..n {
+            load_with_overrides(&scene_path, &case_overrides(&axes, k)?).with_context(|| format!("case {k}"))?;
+        }
         for k in 0..n {
             let vals: Vec<String> =
                 axes.iter().zip(case_indices(&axes, k)).map(|(a, i)| format!("{}={}", a.key, a.values[i])).collect();

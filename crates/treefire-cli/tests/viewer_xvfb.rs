@@ -81,6 +81,8 @@ fn viewer_window_shows_tree_fire_and_panel() {
         .arg(&shot)
         .env("DISPLAY", &display)
         .env_remove("WAYLAND_DISPLAY")
+        // Without it Mesa and winit complained on stderr; the viewer now sets a private one.
+        .env_remove("XDG_RUNTIME_DIR")
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -100,6 +102,7 @@ fn viewer_window_shows_tree_fire_and_panel() {
         return;
     }
     assert!(out.status.success(), "treefire view failed: {stderr}");
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "noise on stderr: {stderr}");
     let (px, w, h) = read_png(&shot);
     assert!(w >= 800 && h >= 500, "screenshot {w}×{h}");
     let at = |x: usize, y: usize| &px[4 * (y * w + x)..4 * (y * w + x) + 4];
@@ -153,4 +156,51 @@ fn a_bad_render_scale_is_one_line_and_no_window() {
         assert_eq!(stderr.trim().lines().count(), 1, "{bad}: not one line: {stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+}
+
+/// A screenshot that cannot be written: one line, its cause said once.
+#[test]
+fn an_unwritable_screenshot_is_one_line_with_its_cause_once() {
+    let Some((_server, display)) = start_xvfb() else {
+        println!("skipped: Xvfb is not installed or did not start (apt-get install xvfb)");
+        return;
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_treefire"))
+        .args(["view", "--frames", "3", "--screenshot", "/proc/a.png", "--render-scale", "0.2"])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("adapter") {
+        println!("skipped: no GPU adapter ({})", stderr.trim());
+        return;
+    }
+    assert!(!out.status.success());
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    let line = errors[0];
+    assert!(line.contains("/proc/a.png"), "{line}");
+    // Each cause once: no clause repeats.
+    let parts: Vec<&str> = line.split(": ").collect();
+    for (i, p) in parts.iter().enumerate() {
+        assert!(!parts[i + 1..].contains(p) || p.len() < 4, "repeated `{p}` in {line}");
+    }
+}
+
+/// A DISPLAY with no server behind it: one line, no winit or registry paths.
+#[test]
+fn a_display_without_a_server_is_one_clear_line() {
+    let out = Command::new(env!("CARGO_BIN_EXE_treefire"))
+        .args(["view", "--frames", "1"])
+        .env("DISPLAY", ":77")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(!stderr.contains(".cargo") && !stderr.contains("EventLoopError"), "{stderr}");
+    assert!(stderr.contains(":77") || stderr.contains("adapter"), "{stderr}");
 }

@@ -95,7 +95,11 @@ impl World {
             let inside = |x: &glam::Vec3| x.is_finite() && x.cmpge(lo).all() && x.cmple(hi).all();
             if let Some(i) = first_bad(&r.x, inside) {
                 let e = i.checked_sub(1).map_or(String::new(), |e| format!(" (end of rod element {e})"));
-                let why = if r.x[i].is_finite() { format!(", outside the box {} .. {} m", v3(lo), v3(hi)) } else { String::new() };
+                let why = if r.x[i].is_finite() {
+                    format!(", outside the box {} .. {} m", v3(lo), v3(hi))
+                } else {
+                    String::new()
+                };
                 return Err(fail(t, "particle", i, format!("position {} m{why}{e}", v3(r.x[i]))));
             }
             let max2 = MAX_PARTICLE_SPEED * MAX_PARTICLE_SPEED;

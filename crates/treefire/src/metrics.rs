@@ -235,6 +235,10 @@ pub struct Summary {
     pub flame_out_time_s: Option<f64>,
     /// flame_out − ignition, s.
     pub burn_time_s: Option<f64>,
+    /// Wood mass at the start, kg: Σ M0 of the surface elements, the same
+    /// number as `treefire tree info`'s wood mass and the first metrics row.
+    #[serde(default)]
+    pub initial_wood_mass_kg: f64,
     /// Highest mass-loss rate, kg s⁻¹.
     pub peak_mass_loss_rate_kg_s: f64,
     /// When it happened, s.
@@ -281,6 +285,7 @@ pub fn summarize(rows: &[MetricsRow], flame_threshold_w: f64, initial_mass: f64,
             (Some(a), Some(b)) => Some(b - a),
             _ => None,
         },
+        initial_wood_mass_kg: rows.first().map_or(0.0, |r| r.wood_mass_kg),
         peak_mass_loss_rate_kg_s: peak,
         time_of_peak_s: rows.get(peak_i).map(|r| r.time_s).unwrap_or(0.0),
         final_mass_fraction: if initial_mass > 0.0 {

@@ -246,10 +246,8 @@ impl Scene {
                         message: format!("tree[{i}].units: only a tree `file` has units"),
                     });
                 }
-                crate::tree::Units::parse(u).map_err(|e| SceneError::Invalid {
-                    path: path.into(),
-                    message: format!("tree[{i}].units: {e}"),
-                })?;
+                crate::tree::Units::parse(u)
+                    .map_err(|e| SceneError::Invalid { path: path.into(), message: format!("tree[{i}].units: {e}") })?;
             }
             check_range(&field("scale"), t.scale as f64, 1e-3, 100.0, "").map_err(perr)?;
             check_range(&field("rotation_deg"), t.rotation_deg as f64, -3600.0, 3600.0, "deg").map_err(perr)?;

@@ -101,6 +101,38 @@ pub fn check_emitters(scene: &Scene, domain: &FluidDomain) -> Result<(), String>
     Ok(())
 }
 
+/// An emitter wholly outside the fire domain heats and blows nothing: an error
+/// with the domain's bounds. One partly outside works on the part inside: a warning.
+pub fn emitter_bounds(scene: &Scene, domain: &FluidDomain) -> Result<Vec<String>, String> {
+    let (lo, hi) = (domain.origin, domain.max());
+    let mut warnings = Vec::new();
+    for (i, e) in scene.emitters.iter().enumerate() {
+        let (kind, c, half) = match e {
+            Emitter::Fire(f) => ("fire", f.position, Vec3::splat(f.radius)),
+            Emitter::Wind(w) => ("wind", w.position, w.half_size),
+            Emitter::Heat(h) => ("heat", h.position, h.half_size),
+        };
+        let (a, b) = (c - half, c + half);
+        let bounds = format!(
+            "the fire domain is ({:.3}, {:.3}, {:.3}) .. ({:.3}, {:.3}, {:.3}) m",
+            lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+        );
+        let at = format!("at ({:.3}, {:.3}, {:.3}) m", c.x, c.y, c.z);
+        if a.cmpge(hi).any() || b.cmple(lo).any() {
+            return Err(format!(
+                "emitter[{i}] ({kind}) {at} lies outside the fire domain and would do nothing: {bounds}; move it or \
+                 widen [domain]"
+            ));
+        }
+        if a.cmplt(lo).any() || b.cmpgt(hi).any() {
+            warnings.push(format!(
+                "emitter[{i}] ({kind}) {at} is partly outside the fire domain ({bounds}); only the part inside acts"
+            ));
+        }
+    }
+    Ok(warnings)
+}
+
 /// Warnings for fire emitters smaller than half a scalar cell: such a sphere
 /// may contain no cell centre and then heats nothing (a warning, not an error,
 /// because the scene still runs; the fire is just missing).
@@ -133,8 +165,10 @@ pub fn check_world(scene: &Scene, domain: &FluidDomain, trees: &[BurningTree]) -
         check_domain_contains(domain, &bounds)?;
     }
     check_emitters(scene, domain)?;
+    let mut warnings = emitter_bounds(scene, domain)?;
     check_grid_memory(domain, available_memory())?;
-    Ok(tiny_flame_warnings(scene, domain))
+    warnings.extend(tiny_flame_warnings(scene, domain));
+    Ok(warnings)
 }
 
 #[cfg(test)]
@@ -158,6 +192,26 @@ mod tests {
         // Too little free memory refuses even a small grid.
         let e = check_grid_memory(&domain(64, 10.0), Some(1 << 20)).unwrap_err();
         assert!(e.contains("free memory"), "{e}");
+    }
+
+    #[test]
+    fn emitters_outside_the_domain_are_refused_partly_outside_warned() {
+        let d = domain(16, 2.0);
+        let scene = |pos: [f32; 3]| {
+            let text = format!(
+                "[[emitter]]\ntype = \"fire\"\nposition = [{}, {}, {}]\nradius = 0.3\ntemperature = 1100.0\n",
+                pos[0], pos[1], pos[2]
+            );
+            Scene::parse(&text, Path::new("s.toml")).unwrap()
+        };
+        assert!(emitter_bounds(&scene([1.0, 1.0, 1.0]), &d).unwrap().is_empty());
+        let e = emitter_bounds(&scene([50.0, 0.3, 0.0]), &d).unwrap_err();
+        assert!(
+            e.contains("emitter[0]") && e.contains("outside the fire domain") && e.contains("(2.000, 2.000, 2.000)"),
+            "{e}"
+        );
+        let w = emitter_bounds(&scene([0.1, 1.0, 1.0]), &d).unwrap();
+        assert!(w.len() == 1 && w[0].contains("partly outside"), "{w:?}");
     }
 
     #[test]

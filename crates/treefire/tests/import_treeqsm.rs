@@ -122,7 +122,7 @@ fn errors_name_the_line() {
     assert!(err(&with(&row(0.1, 1.0, [0.0, 0.0, f64::INFINITY], z, 1))).starts_with("qsm/cyl_data_t.txt:2:"));
     let e = err(&with(&row(-0.1, 1.0, [0.0; 3], z, 1)));
     assert!(e.starts_with("qsm/cyl_data_t.txt:2:") && e.contains("radius must be > 0"), "{e}");
-    assert!(err(&with(&row(0.1, 0.0, [0.0; 3], z, 1))).contains(":2: cylinder 2: length must be > 0"));
+    assert!(err(&with(&row(0.1, -0.5, [0.0; 3], z, 1))).contains(":2: cylinder 2: length must be >= 0"));
     assert!(err(&with(&row(0.1, 1.0, [0.0; 3], [0.0; 3], 1))).contains(":2: cylinder 2: axis is zero"));
     let e = err(&with(&row(0.1, 1.0, [0.0; 3], z, 3)));
     assert!(e.starts_with("qsm/cyl_data_t.txt:2:") && e.contains("parent 3"), "missing parent: {e}");

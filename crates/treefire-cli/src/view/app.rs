@@ -231,7 +231,7 @@ impl ViewerApp {
         }
         if let (Some(rx), Some(path)) = (&self.shot, &self.script.screenshot) {
             if let Ok(img) = rx.try_recv() {
-                let err = screenshot::save_png(path, &img).err().map(|e| format!("{e:#}"));
+                let err = screenshot::save_png(path, &img).err().map(|e| crate::one_line(&e));
                 self.finish(ctx, err);
             } else if self.drawn > n + 300 {
                 self.finish(ctx, Some("the window system returned no screenshot after 300 frames".into()));

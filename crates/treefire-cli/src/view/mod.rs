@@ -54,7 +54,7 @@ pub struct ViewArgs {
     pub height: u32,
     /// Fraction (0.1–1) of the 3D view's pixels the renderer draws, stretched over the view; also a slider
     /// in the panel. Below 1 on a software adapter, where the volume ray march costs per pixel.
-    #[arg(long, default_value_t = DEFAULT_RENDER_SCALE)]
+    #[arg(long, default_value_t = DEFAULT_RENDER_SCALE, allow_negative_numbers = true)]
     pub render_scale: f32,
 }
 
@@ -112,6 +112,16 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         let adapter = msg.to_lowercase().contains("adapter") || matches!(e, eframe::Error::Wgpu(_));
         if adapter {
             bail!("cannot start the viewer: {msg}; {NO_ADAPTER_HINT}");
+        }
+        if matches!(e, eframe::Error::Winit(_) | eframe::Error::WinitEventLoop(_))
+            || msg.contains("EventLoopError")
+            || msg.contains("os error at")
+        {
+            let display = std::env::var("DISPLAY").or_else(|_| std::env::var("WAYLAND_DISPLAY")).unwrap_or_default();
+            bail!(
+                "cannot open a window: no display server answers at `{display}` (check DISPLAY, or run headless with \
+                 xvfb-run treefire view …, or use treefire render)"
+            );
         }
         bail!("cannot open a window: {msg}");
     }

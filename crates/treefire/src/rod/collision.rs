@@ -71,6 +71,10 @@ pub fn sphere_contact(x_i: Vec3, x_j: Vec3, w_i: f32, w_j: f32, r_sum: f32) -> (
     (-n * (pen * w_i / w), n * (pen * w_j / w))
 }
 
+/// Largest contact correction of one particle in one substep, as a fraction of
+/// the two radii summed.
+pub const MAX_CONTACT_PUSH: f32 = 0.5;
+
 /// Contacts between branches, found once per frame and projected every substep.
 ///
 /// Only particles of detached pieces (beyond a broken joint) are tested, against
@@ -128,12 +132,24 @@ impl Contacts {
     }
 
     /// Projects every candidate pair once.
+    ///
+    /// The intact tree is held kinematic in a contact with a detached piece (its
+    /// inverse mass taken as 0): it is stiff and rooted, and a push on one of its
+    /// particles is undone by the stiff rod solve of the next substep, which
+    /// fought the contact until the state blew up (a 4 m scan-like tree, 2026-12-22:
+    /// 1,600 m/s within 30 frames of a falling branch landing on the crown). A
+    /// correction moves a particle by at most [`MAX_CONTACT_PUSH`] of the summed
+    /// radii per substep, so a deep overlap is resolved over a few substeps.
     pub fn project(&self, x: &mut [Vec3], radius: &[f32], inv_mass: &[f32]) {
         for &(i, j) in &self.pairs {
             let (i, j) = (i as usize, j as usize);
-            let (di, dj) = sphere_contact(x[i], x[j], inv_mass[i], inv_mass[j], radius[i] + radius[j]);
-            x[i] += di;
-            x[j] += dj;
+            let j_detached = j > 0 && self.detached.get(j - 1).copied().unwrap_or(false);
+            let wj = if j_detached { inv_mass[j] } else { 0.0 };
+            let r_sum = radius[i] + radius[j];
+            let (di, dj) = sphere_contact(x[i], x[j], inv_mass[i], wj, r_sum);
+            let cap = MAX_CONTACT_PUSH * r_sum;
+            x[i] += di.clamp_length_max(cap);
+            x[j] += dj.clamp_length_max(cap);
         }
     }
 }

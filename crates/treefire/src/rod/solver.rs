@@ -185,7 +185,11 @@ impl RodState {
         for e in 0..ne {
             let (a, b) = (rest.elem_a[e] as usize, rest.elem_b[e] as usize);
             let ra = rest.elem_start_radius.get(e).copied().unwrap_or(rest.radius[a]);
-            let m = rest.elem_mass.get(e).copied().unwrap_or_else(|| rho * frustum_volume(rest.rest_length[e], ra, rest.radius[b]));
+            let m = rest
+                .elem_mass
+                .get(e)
+                .copied()
+                .unwrap_or_else(|| rho * frustum_volume(rest.rest_length[e], ra, rest.radius[b]));
             rest_elem_mass.push(m);
             rest_radius.push(0.5 * (ra + rest.radius[b]));
         }

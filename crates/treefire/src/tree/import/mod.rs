@@ -101,8 +101,19 @@ pub fn finish(
     match TreeGraph::from_parents(raw) {
         Ok(built) => {
             warnings.extend(built.warnings);
-            let before = built.graph.wood_volume();
-            let (graph, merged) = built.graph.merged_short_edges();
+            // The root at the origin, as a scene places it (`TreeSpec::position`), so
+            // `tree info` measures the very tree a run simulates.
+            let root = built.graph.node(0).position;
+            let mut g = built.graph;
+            if root != glam::Vec3::ZERO {
+                g = g.transformed(glam::Vec3::ZERO, glam::Quat::IDENTITY, 1.0);
+                warnings.push(format!(
+                    "recentred: the root was at ({:.3}, {:.3}, {:.3}) m; moved to the origin",
+                    root.x, root.y, root.z
+                ));
+            }
+            let before = g.wood_volume();
+            let (graph, merged) = g.merged_short_edges();
             if merged > 0 {
                 warnings.push(format!(
                     "merged {merged} node(s) whose edge was shorter than its branch radius (at least {} mm): \
@@ -289,10 +300,7 @@ pub fn parse_with(path: &Path, text: &str, format: TreeFormat, units: &Units) ->
 /// length factor, radii by the diameter factor.
 fn rescaled(g: &TreeGraph, units: &Units, format: TreeFormat, warnings: &mut Vec<String>) -> TreeGraph {
     let (l, d) = (units.length.unwrap_or(1.0), units.diameter.or(units.length).unwrap_or(1.0));
-    warnings.push(format!(
-        "units overridden: coordinates x{l}, radii x{d} of the {} file's values",
-        format.name()
-    ));
+    warnings.push(format!("units overridden: coordinates x{l}, radii x{d} of the {} file's values", format.name()));
     let mut raw = RawTree::from(g.clone());
     for n in &mut raw.nodes {
         n.position *= l as f32;

@@ -85,8 +85,10 @@ pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
         if radius <= 0.0 {
             return Err(ImportError::parse(path, ln, format!("cylinder {}: radius must be > 0, got {radius}", i + 1)));
         }
-        if length <= 0.0 {
-            return Err(ImportError::parse(path, ln, format!("cylinder {}: length must be > 0, got {length}", i + 1)));
+        // Zero-length cylinders occur in TreeQSM output; their end node coincides
+        // with the start and is merged (reported as a repair).
+        if length < 0.0 {
+            return Err(ImportError::parse(path, ln, format!("cylinder {}: length must be >= 0, got {length}", i + 1)));
         }
         let a = [v[5], v[6], v[7]];
         let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
@@ -151,19 +153,30 @@ pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
             let q = &cyls[p];
             let d = [c.start[0] - q.start[0], c.start[1] - q.start[1], c.start[2] - q.start[2]];
             let along = d[0] * q.axis[0] + d[1] * q.axis[1] + d[2] * q.axis[2];
-            attach.push((p, (along / q.length).clamp(0.0, 1.0), i));
+            let t = if q.length > 0.0 { (along / q.length).clamp(0.0, 1.0) } else { 1.0 };
+            attach.push((p, t, i));
         }
     }
     attach.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
 
     // Nodes: end node of every kept cylinder at its row index slot, then the
     // root's start node, then split nodes.
+    // Relative to the base of the kept piece, in f64: site coordinates (z ≈ 250 m)
+    // would keep only ~30 µm of resolution in f32 (the graph is recentred anyway).
+    if cyls[keep].start.iter().any(|&c| c != 0.0) {
+        let b = cyls[keep].start;
+        warnings.push(format!(
+            "recentred: the base was at ({:.3}, {:.3}, {:.3}) m (Y up); moved to the origin",
+            b[0], b[1], b[2]
+        ));
+    }
+    let o = cyls[keep].start;
     let point = |c: &Cylinder, t: f64| -> Vec3 {
         let s = t * c.length;
         Vec3::new(
-            (c.start[0] + c.axis[0] * s) as f32,
-            (c.start[1] + c.axis[1] * s) as f32,
-            (c.start[2] + c.axis[2] * s) as f32,
+            (c.start[0] + c.axis[0] * s - o[0]) as f32,
+            (c.start[1] + c.axis[1] * s - o[1]) as f32,
+            (c.start[2] + c.axis[2] * s - o[2]) as f32,
         )
     };
     let mut nodes: Vec<TreeNode> = Vec::with_capacity(n + 1);
