@@ -132,7 +132,9 @@ fn write_json(path: &Path, text: &str) -> Result<()> {
 fn info(file: &Path, json: bool, format: Option<&str>, units: Option<Units>) -> Result<()> {
     let loaded = load_tree(file, format, units)?;
     let params = Params::default();
-    let model = TreeModel::build(loaded.graph, &params.mesh, params.combustion.rho)
+    // Placed as a scene with this file and no other keys places it (root at the origin).
+    let graph = treefire::world_builder::place(&loaded.graph, &treefire::scene::TreeSpec::default());
+    let model = TreeModel::build(graph, &params.mesh, params.combustion.rho)
         .with_context(|| format!("{}: building the branch mesh", file.display()))?;
     let stats = model.stats(loaded.warnings);
     if json {

@@ -162,7 +162,8 @@ fn million_node_chain_is_refused_quickly() {
     let mut w = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
     let n = 1_000_000;
     for i in 0..n {
-        writeln!(w, "v 0 {} 0 0.01", i as f64 * 1e-3).unwrap();
+        // 1 cm apart, 2 mm thick: no edge is short enough to be merged.
+        writeln!(w, "v 0 {} 0 0.002", i as f64 * 1e-2).unwrap();
     }
     write!(w, "l").unwrap();
     for i in 1..=n {

@@ -166,7 +166,7 @@ fn an_emitter_outside_the_domain_is_refused_with_the_bounds() {
     let scene = dir.path().join("s.toml");
     std::fs::write(
         &scene,
-        "[domain]\nmin = [-1.0, 0.0, -1.0]\nmax = [1.0, 3.0, 1.0]\n[[tree]]\npreset = \"stick\"\n\
+        "[domain]\nmin = [-1.0, -0.5, -1.0]\nmax = [1.0, 3.0, 1.0]\n[[tree]]\npreset = \"stick\"\n\
          [[emitter]]\ntype = \"fire\"\nposition = [50.0, 0.3, 0.0]\nradius = 0.3\ntemperature = 1100.0\n",
     )
     .unwrap();

@@ -55,7 +55,15 @@ fn generate_then_info_on_every_preset() {
         for k in KEYS {
             assert!(v.get(k).is_some(), "{preset}: key {k} missing in {v}");
         }
-        assert_eq!(v["nodes"].as_u64().unwrap().to_string(), particles);
+        // Nodes whose edge is shorter than the branch radius are merged on import,
+        // and tree info says how many.
+        let nodes = v["nodes"].as_u64().unwrap();
+        let want: u64 = particles.parse().unwrap();
+        if nodes != want {
+            let merged = format!("merged {} node(s) whose edge was shorter", want - nodes);
+            let w = v["warnings"].to_string();
+            assert!(w.contains(&merged), "{preset}: {nodes} of {want} nodes, repairs {w}");
+        }
         assert_eq!(v["particles"], v["nodes"]);
         assert_eq!(v["elements"].as_u64().unwrap() + 1, v["nodes"].as_u64().unwrap());
         assert!(v["vertices"].as_u64().unwrap() > v["nodes"].as_u64().unwrap());
@@ -89,8 +97,11 @@ fn stick_generation_honours_geometry() {
     assert_eq!(v["nodes"], 5);
     assert!((v["height_m"].as_f64().unwrap() - 0.3).abs() < 1e-4);
     let mass = v["wood_mass_kg"].as_f64().unwrap();
+    // The wood mass is the branch mesh's (the run's initial mass). Its rings are
+    // polygons inscribed in the circle: a hexagon holds 0.827 of the disk, and a
+    // 5 mm stick has 6–8-vertex rings (docs/validation.md, "Doubts").
     let expect = std::f64::consts::PI * 0.005f64.powi(2) * 0.3 * 800.0;
-    assert!((mass / expect - 1.0).abs() < 1e-3, "{mass} vs {expect}");
+    assert!(mass < expect && mass > 0.82 * expect, "{mass} vs the cylinder's {expect}");
 }
 
 #[test]

@@ -122,6 +122,11 @@ impl World {
             if let Some(i) = first_bad(&s.m, |m| m.is_finite() && *m >= 0.0) {
                 return Err(fail(t, "surface element", i, format!("mass {:.4e} kg", s.m[i])));
             }
+            for (name, v) in [("front height", &s.h), ("char thickness", &s.h_c), ("area", &s.area)] {
+                if let Some(i) = first_bad(v, |x| x.is_finite() && *x >= 0.0) {
+                    return Err(fail(t, "surface element", i, format!("{name} {:.4e}", v[i])));
+                }
+            }
             let l = &tree.leaves;
             if let Some(i) = first_bad(&l.t_s, temp_ok) {
                 return Err(fail(t, "leaf", i, format!("temperature {:.4e} °C", l.t_s[i])));

@@ -70,8 +70,7 @@ impl World {
                 }
                 generate(&g).map_err(|e| BuildError::Generate { tree: i, message: e.to_string() })?
             };
-            let rot = Quat::from_rotation_y(spec.rotation_deg.to_radians());
-            let graph = graph.transformed(Vec3::from(spec.position), rot, spec.scale);
+            let graph = place(&graph, spec);
             let params = scene.tree_combustion(i).map_err(BuildError::Invalid)?;
             let model = TreeModel::build(graph, &scene.mesh, params.rho)
                 .map_err(|e| BuildError::Mesh { tree: i, message: e.to_string() })?;
@@ -85,6 +84,15 @@ impl World {
             .map_err(|e| BuildError::Invalid(e.to_string()))?;
         Ok(Built { world: World::new(sim.clone(), trees, fluid), warnings })
     }
+}
+
+/// A tree as a scene places it: root at `spec.position`, turned by
+/// `spec.rotation_deg` about +Y, scaled by `spec.scale` (`treefire tree info`
+/// measures a file placed with the defaults, so it reports the very tree a run
+/// of that file simulates).
+pub fn place(graph: &crate::tree::TreeGraph, spec: &crate::scene::TreeSpec) -> crate::tree::TreeGraph {
+    let rot = Quat::from_rotation_y(spec.rotation_deg.to_radians());
+    graph.transformed(Vec3::from(spec.position), rot, spec.scale)
 }
 
 /// The explicit domain of the scene, or one fitted around the trees and

@@ -191,7 +191,7 @@ fn million_node_chain_loads() {
     for i in 0..n {
         let parent = if i == 0 { "null".to_string() } else { (i - 1).to_string() };
         s.push_str(&format!(
-            "{{\"id\": {i}, \"position\": [0, {}, 0], \"radius\": 0.01, \"parent\": {parent}}}",
+            "{{\"id\": {i}, \"position\": [0, {}, 0], \"radius\": 0.004, \"parent\": {parent}}}",
             i as f32 * 0.01
         ));
         s.push_str(if i + 1 < n { ",\n" } else { "\n" });

@@ -214,7 +214,11 @@ fn fifty_thousand_segments_load() {
     let t0 = std::time::Instant::now();
     let t = load(&text).unwrap();
     eprintln!("mtg: {n} segments parsed in {:.3} s ({} nodes)", t0.elapsed().as_secs_f64(), t.graph.len());
-    assert_eq!(t.graph.len(), n + 1);
+    assert!(t.graph.len() > n / 4, "{} nodes", t.graph.len());
+    // Segments shorter than their radius are merged, and the repair is reported.
+    if t.graph.len() < n + 1 {
+        assert!(t.warnings.iter().any(|w| w.contains("shorter than its branch radius")), "{:?}", t.warnings);
+    }
 }
 
 #[test]
@@ -222,9 +226,10 @@ fn million_segment_chain_loads() {
     let n = 1_000_000;
     let mut s = header(Some("m"), 1, &["XX", "YY", "ZZ"]);
     s.reserve(n * 20);
-    s += "/P1/A1/S0\t0\t0\t0.001\n";
+    // 1 cm segments: longer than the 5 mm pipe-model radius, so none is merged.
+    s += "/P1/A1/S0\t0\t0\t0.01\n";
     for i in 1..n {
-        s += &format!("^<S{i}\t0\t0\t{}\n", (i + 1) as f64 * 0.001);
+        s += &format!("^<S{i}\t0\t0\t{}\n", (i + 1) as f64 * 0.01);
     }
     let g = load(&s).unwrap().graph;
     assert_eq!(g.len(), n + 1);

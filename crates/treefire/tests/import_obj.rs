@@ -102,7 +102,8 @@ fn million_vertex_polyline_loads() {
     let n = 1_000_000;
     let mut s = String::with_capacity(n * 24);
     for i in 0..n {
-        s.push_str(&format!("v 0 {} 0\n", i as f64 * 0.001));
+        // 1 cm apart: longer than the 5 mm tip radius, so no edge is merged.
+        s.push_str(&format!("v 0 {} 0\n", i as f64 * 0.01));
     }
     s.push('l');
     for i in 1..=n {

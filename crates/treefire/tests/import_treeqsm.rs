@@ -185,7 +185,8 @@ fn fifty_thousand_cylinders_load() {
 #[test]
 fn long_chain_loads() {
     let n = 200_000;
-    let text: String = (0..n).map(|i| row(0.01, 0.01, [0.0, 0.0, i as f64 * 0.01], [0.0, 0.0, 1.0], i)).collect();
+    // 1 cm cylinders of 4 mm radius: none is shorter than its radius, none is merged.
+    let text: String = (0..n).map(|i| row(0.004, 0.01, [0.0, 0.0, i as f64 * 0.01], [0.0, 0.0, 1.0], i)).collect();
     assert_eq!(load(&text).unwrap().graph.len(), n + 1);
 }
 

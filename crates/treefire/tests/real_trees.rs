@@ -222,7 +222,9 @@ fn check_case(case: &Case) {
     let units = case.units.map(|u| Units::parse(u).unwrap()).unwrap_or_default();
     let loaded = treefire::tree::load_with(&case.file, &LoadOptions { format: None, units }).unwrap();
     let p = treefire::params::Params::default();
-    let model = treefire::model::TreeModel::build(loaded.graph, &p.mesh, p.combustion.rho).unwrap();
+    // Placed as `treefire tree info` places it (a scene's defaults: root at the origin).
+    let graph = treefire::world_builder::place(&loaded.graph, &treefire::scene::TreeSpec::default());
+    let model = treefire::model::TreeModel::build(graph, &p.mesh, p.combustion.rho).unwrap();
     let info_mass = model.stats(loaded.warnings).wood_mass_kg;
     let (_, w) = world(case, None, 1.0, 16);
     let run_mass = w.metrics().wood_mass_kg;
@@ -256,10 +258,8 @@ fn shared_real_trees_stand_and_burn() {
     }
 }
 
-#[test]
-fn scan_like_trees_stand_and_burn() {
-    let dir = tempfile::tempdir().unwrap();
-    let specs = [
+fn scan_specs() -> [ScanSpec; 3] {
+    [
         ScanSpec {
             seed: 1,
             height: 4.0,
@@ -287,13 +287,27 @@ fn scan_like_trees_stand_and_burn() {
             degenerate_every: 101,
             offset: [0.0, 0.0, 254.0],
         },
-    ];
-    for (i, spec) in specs.iter().enumerate() {
+    ]
+}
+
+/// `TREEFIRE_KEEP_SCAN_TREES=DIR cargo test --test real_trees -- --ignored` writes
+/// the scan-like trees to DIR for a closer look (`treefire tree info`, a scene).
+#[test]
+#[ignore]
+fn write_scan_like_trees() {
+    let Some(dir) = std::env::var_os("TREEFIRE_KEEP_SCAN_TREES").map(PathBuf::from) else { return };
+    for (i, spec) in scan_specs().iter().enumerate() {
+        std::fs::write(dir.join(format!("cyl_data_scan{i}.txt")), scan_like(spec).0).unwrap();
+    }
+}
+
+#[test]
+fn scan_like_trees_stand_and_burn() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, spec) in scan_specs().iter().enumerate() {
         let (text, n) = scan_like(spec);
         assert!(n >= 1000, "scan-like tree {i} has only {n} cylinders");
-        // TREEFIRE_KEEP_SCAN_TREES=DIR keeps the files for a closer look.
-        let keep = std::env::var_os("TREEFIRE_KEEP_SCAN_TREES").map(PathBuf::from);
-        let file = keep.as_deref().unwrap_or(dir.path()).join(format!("cyl_data_scan{i}.txt"));
+        let file = dir.path().join(format!("cyl_data_scan{i}.txt"));
         std::fs::write(&file, text).unwrap();
         check_case(&Case { name: format!("scan-like {i} ({n} cylinders, {} m)", spec.height), file, units: None });
     }

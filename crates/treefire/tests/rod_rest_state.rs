@@ -89,10 +89,21 @@ fn rod_rest_planar_arc_bends_in_plane_without_twist() {
 }
 
 #[test]
-fn rod_rest_mass_is_density_times_skeleton_volume() {
+fn rod_rest_mass_is_density_times_the_cones_with_side_branches_at_their_own_radius() {
     for g in [random_tree(5_000, 11), y_tree(), straight(10, 1.0, 0.05, 0.05)] {
         let rest = RodRestState::from_tree(&g, RHO);
-        let expected = RHO as f64 * g.wood_volume();
+        // Truncated cones, a side branch's first one from min(r_parent, r_child).
+        let chains = treefire::mesh::chains::Chains::build(&g);
+        let mut expected = 0.0f64;
+        for b in 1..g.len() {
+            let a = g.parent(b).unwrap();
+            let (ra, rb) = (g.node(a).radius as f64, g.node(b).radius as f64);
+            let side = chains.home_index[b] == 1 && chains.parent_chain[chains.home_chain[b] as usize] != u32::MAX;
+            let ra = if side { ra.min(rb) } else { ra };
+            let l = g.node(a).position.distance(g.node(b).position) as f64;
+            expected += RHO as f64 * std::f64::consts::PI * l * (ra * ra + ra * rb + rb * rb) / 3.0;
+            assert_eq!(rest.elem_start_radius[b - 1] as f64, ra);
+        }
         let rel = (rest.total_mass() - expected).abs() / expected;
         assert!(rel < 1e-4, "mass {} vs {expected}: rel {rel}", rest.total_mass());
         assert_eq!(rest.inv_mass[0], 0.0, "root pinned");

@@ -23,6 +23,7 @@ pub fn encode_png(image: &ColorImage) -> Result<Vec<u8>> {
 /// Writes `image` to `path` as a PNG.
 pub fn save_png(path: &Path, image: &ColorImage) -> Result<()> {
     let bytes = encode_png(image)?;
-    write_atomic(path, &bytes).with_context(|| format!("{}: cannot write the screenshot", path.display()))?;
+    // write_atomic's error names the file and the cause.
+    write_atomic(path, &bytes).context("cannot write the screenshot")?;
     Ok(())
 }

@@ -84,6 +84,11 @@ pub fn mass_loss_rate(k: f32, c: f32, area: f32) -> f32 {
 /// shrinks with its height), m².
 #[inline]
 pub fn front_area(a0: f32, h: f32, h0: f32) -> f32 {
+    if !(h0 > 0.0) {
+        // No wood behind the element (a lateral triangle whose depth to the axis
+        // is ≤ 0 at a sharp fork): nothing recedes.
+        return a0;
+    }
     a0 * (h / h0).clamp(0.0, 1.0)
 }
 

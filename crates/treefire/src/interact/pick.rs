@@ -67,7 +67,13 @@ pub fn ray_capsule(ray: &Ray, a: Vec3, b: Vec3, r: f32) -> Option<f32> {
     best.is_finite().then_some(best)
 }
 
-/// The nearest rod element of any tree that `ray` hits, with its current radius.
+/// Smallest radius a branch is picked with, m: a click within 5 mm of a twig's
+/// axis takes it, so that twigs of a few mm can be grabbed and lit at any render
+/// scale (a render-scale pixel spans several mm at a typical viewing distance).
+pub const MIN_PICK_RADIUS: f32 = 0.005;
+
+/// The nearest rod element of any tree that `ray` hits, with its current radius
+/// (at least [`MIN_PICK_RADIUS`]).
 pub fn pick(world: &World, ray: &Ray) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     for (ti, tree) in world.trees.iter().enumerate() {
@@ -75,7 +81,7 @@ pub fn pick(world: &World, ray: &Ray) -> Option<Hit> {
         for e in 0..rods.element_count() {
             let (ia, ib) = (rods.elem_a[e] as usize, rods.elem_b[e] as usize);
             let (a, b) = (rods.x[ia], rods.x[ib]);
-            let Some(t) = ray_capsule(ray, a, b, rods.elem_radius[e]) else { continue };
+            let Some(t) = ray_capsule(ray, a, b, rods.elem_radius[e].max(MIN_PICK_RADIUS)) else { continue };
             if best.is_some_and(|h| h.distance <= t) {
                 continue;
             }

@@ -3,8 +3,17 @@
 //! Strain of a joint (the particle a where element e meets its parent): the
 //! larger of
 //! - the stretch–shear strain |C_ss| = |(x_b − x_a)/l − d3| ([KS16] Eq. 31), and
-//! - the bend–twist surface strain |κ − κ0|·r = 2|Ω − Ω0|/l̄ · r (curvature change
-//!   times the current radius: the strain of the outermost fibre),
+//! - the bend–twist surface strain |κ − κ_in|·r = 2|Ω − Ω_in|/l̄ · r (curvature
+//!   change times the current radius: the strain of the outermost fibre),
+//!   measured from the *input* shape Ω_in, not from the stress-free Ω0 of the
+//!   preload. The input shape is the tree as it stood under its own weight (a
+//!   scan or a digitising of a standing tree), so it is known to bear that load;
+//!   [P17] Eq. 15 judges what fire, wind and pulls add to it. Against Ω0, the
+//!   gravity load alone exceeded Eq. 15's ε_max = c_d/d on thick limbs (an 18 m
+//!   scan-like tree: 33 joints at up to 2.9 ε_max at rest, a trunk at 4 MPa against
+//!   an ε_max of 1.4 MPa for d = 0.57 m) — Eq. 15 makes thick wood weak, by design,
+//!   for the overhang of burning branches.
+//!
 //!
 //! in units of `RodParams::strain_unit`. A particle's strain is the largest of the
 //! joints at it. A joint breaks when its strain exceeds ε_max of the particle
@@ -47,7 +56,7 @@ impl RodState {
             return 0.0;
         }
         let ss = self.stretch_shear_strain(e).length();
-        let bt = bend_twist_surface_strain(self.bend_twist_strain(e), self.joint_length[e], self.elem_radius[e]);
+        let bt = bend_twist_surface_strain(self.bend_twist_change(e), self.joint_length[e], self.elem_radius[e]);
         ss.max(bt)
     }
 

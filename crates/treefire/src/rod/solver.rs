@@ -124,6 +124,9 @@ pub struct RodState {
     pub joint_alive: Vec<bool>,
     /// Stress-free Darboux vector of each joint ([KS16] Eq. 29 without 2/l̄; preloaded by [`RodState::preload`]).
     pub joint_darboux: Vec<Vec3>,
+    /// Darboux vector of each joint in the input shape (before [`RodState::preload`]):
+    /// the loaded shape the tree is known to bear; breaking measures strain from it.
+    pub input_darboux: Vec<Vec3>,
     /// Mean rest length of the joint's two elements (half the element's length at the ground), m.
     pub joint_length: Vec<f32>,
     /// Bend–twist compliance [bend, twist] of each joint, (N m)⁻¹.
@@ -227,6 +230,7 @@ impl RodState {
             rest_elem_mass,
             ss_alpha: vec![[0.0; 2]; ne],
             joint_alive: vec![true; ne],
+            input_darboux: joint_darboux.clone(),
             joint_darboux,
             joint_length,
             bt_alpha: vec![[0.0; 2]; ne],
@@ -551,6 +555,12 @@ impl RodState {
     /// Bend–twist violation C = Ω − Ω0 of element `e`'s joint (x, y bend, z twist), unitless.
     pub fn bend_twist_strain(&self, e: usize) -> Vec3 {
         bend_twist_violation(self.parent_frame(e), self.q[e], self.joint_darboux[e])
+    }
+
+    /// Bend–twist change Ω − Ω_input of element `e`'s joint since the input
+    /// (loaded) shape: what fire, wind and the user added (x, y bend, z twist), unitless.
+    pub fn bend_twist_change(&self, e: usize) -> Vec3 {
+        bend_twist_violation(self.parent_frame(e), self.q[e], self.input_darboux[e])
     }
 
     /// Kinetic (translational + rotational) energy, J.

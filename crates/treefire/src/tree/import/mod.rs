@@ -101,17 +101,7 @@ pub fn finish(
     match TreeGraph::from_parents(raw) {
         Ok(built) => {
             warnings.extend(built.warnings);
-            // The root at the origin, as a scene places it (`TreeSpec::position`), so
-            // `tree info` measures the very tree a run simulates.
-            let root = built.graph.node(0).position;
-            let mut g = built.graph;
-            if root != glam::Vec3::ZERO {
-                g = g.transformed(glam::Vec3::ZERO, glam::Quat::IDENTITY, 1.0);
-                warnings.push(format!(
-                    "recentred: the root was at ({:.3}, {:.3}, {:.3}) m; moved to the origin",
-                    root.x, root.y, root.z
-                ));
-            }
+            let g = built.graph;
             let before = g.wood_volume();
             let (graph, merged) = g.merged_short_edges();
             if merged > 0 {

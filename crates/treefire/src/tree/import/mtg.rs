@@ -388,10 +388,12 @@ pub fn parse_with(path: &Path, text: &str, units: &Units) -> Result<LoadedTree, 
         } else {
             // A segment with nothing below it: add its base point.
             let mut c = e.complex;
-            let mut base = None;
+            let (mut base, mut base_radius) = (None, None);
             while let Some(ci) = c {
                 if ents[ci].coords.is_some() {
-                    base = ents[ci].coords;
+                    // The coarser entity's own diameter, where it has one, is the
+                    // diameter at the base (a digitised axis records its base).
+                    (base, base_radius) = (ents[ci].coords, ents[ci].radius);
                     break;
                 }
                 c = ents[ci].complex;
@@ -405,7 +407,7 @@ pub fn parse_with(path: &Path, text: &str, units: &Units) -> Result<LoadedTree, 
             });
             bases += 1;
             positions.push(base);
-            given.push(e.radius);
+            given.push(base_radius.or(e.radius));
             parents.push(None);
             node_line.push(e.line);
             positions.len() - 1
@@ -467,20 +469,10 @@ pub fn parse_with(path: &Path, text: &str, units: &Units) -> Result<LoadedTree, 
     }
     let given_m: Vec<Option<f64>> = given.iter().map(|r| r.map(|r| r * dia_scale)).collect();
     let radii = pipe_model_radii(&parents, &given_m, TIP_RADIUS);
-    // Relative to the base point, in f64 (see the TreeQSM importer).
-    let o = positions[0];
-    if o.iter().any(|&c| c != 0.0) {
-        let q = z_up_to_y_up([o[0] * scale, o[1] * scale, o[2] * scale]);
-        warnings.push(format!(
-            "recentred: the base was at ({:.3}, {:.3}, {:.3}) m (Y up); moved to the origin",
-            q[0], q[1], q[2]
-        ));
-    }
     let nodes = positions
         .iter()
         .zip(&radii)
         .map(|(p, &r)| {
-            let p = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
             let q = z_up_to_y_up([p[0] * scale, p[1] * scale, p[2] * scale]);
             TreeNode { position: Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32), radius: r as f32 }
         })

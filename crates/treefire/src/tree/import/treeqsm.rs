@@ -163,20 +163,12 @@ pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
     // root's start node, then split nodes.
     // Relative to the base of the kept piece, in f64: site coordinates (z ≈ 250 m)
     // would keep only ~30 µm of resolution in f32 (the graph is recentred anyway).
-    if cyls[keep].start.iter().any(|&c| c != 0.0) {
-        let b = cyls[keep].start;
-        warnings.push(format!(
-            "recentred: the base was at ({:.3}, {:.3}, {:.3}) m (Y up); moved to the origin",
-            b[0], b[1], b[2]
-        ));
-    }
-    let o = cyls[keep].start;
     let point = |c: &Cylinder, t: f64| -> Vec3 {
         let s = t * c.length;
         Vec3::new(
-            (c.start[0] + c.axis[0] * s - o[0]) as f32,
-            (c.start[1] + c.axis[1] * s - o[1]) as f32,
-            (c.start[2] + c.axis[2] * s - o[2]) as f32,
+            (c.start[0] + c.axis[0] * s) as f32,
+            (c.start[1] + c.axis[1] * s) as f32,
+            (c.start[2] + c.axis[2] * s) as f32,
         )
     };
     let mut nodes: Vec<TreeNode> = Vec::with_capacity(n + 1);
