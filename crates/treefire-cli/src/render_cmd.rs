@@ -83,6 +83,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     for step in 0..=steps {
         if step > 0 {
             world.step(dt);
+            // No image of a blown-up state: stop with the frames drawn so far.
+            if let Err(b) = world.check_state() {
+                anyhow::bail!("{b}; stopped, kept the {frame} image(s) before it in {}", args.out.display());
+            }
         }
         // Half a step of slack: f32 steps do not add up to the frame times exactly.
         if world.time + 0.5 * (dt as f64) < next_t {

@@ -113,7 +113,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         world.step(dt);
         crate::fault::inject(&mut world);
-        let output_step = f % every == 0 || f == frames;
+        let output_step = f.is_multiple_of(every) || f == frames;
         // Every frame the rods and surfaces, before output the fire grids too:
         // a blown-up state stops the run before it reaches any file.
         let health = if output_step { world.check_state_full() } else { world.check_state() };

@@ -109,7 +109,7 @@ fn scan_like(spec: &ScanSpec) -> (String, usize) {
             rows.push(row(r, step, p, d, prev, k));
             prev = rows.len();
             k += 1;
-            if spec.degenerate_every > 0 && rows.len() % spec.degenerate_every == 0 {
+            if spec.degenerate_every > 0 && rows.len().is_multiple_of(spec.degenerate_every) {
                 let end = add(p, scale(d, step));
                 rows.push(row(r, 0.0, end, d, prev, k));
                 prev = rows.len();
@@ -201,7 +201,7 @@ fn burn(case: &Case) -> (Option<f64>, f64, f64, usize) {
     let mut rows = vec![w.metrics()];
     for f in 1..=frames {
         w.step(dt);
-        let full = f % every == 0 || f == frames;
+        let full = f.is_multiple_of(every) || f == frames;
         let health = if full { w.check_state_full() } else { w.check_state() };
         health.unwrap_or_else(|b| panic!("{}: {b}", case.name));
         if full {
@@ -350,4 +350,64 @@ fn walnut_units_from_drf_and_override() {
     std::fs::write(tmp.path().join("walnut.drf"), "LengthUnit = 1\nDiameterUnit = ten\n").unwrap();
     let e = treefire::tree::load(&mtg).unwrap_err().to_string();
     assert!(e.contains("walnut.drf:2:") && e.contains("DiameterUnit"), "{e}");
+}
+
+/// A steady 10 m/s wind along +X for 4 s on the rods of a built tree (drag as in
+/// `coupling::drag`): (mean and largest downwind shift m, joints broken).
+fn sway(case: &Case) -> (f32, f32, usize) {
+    let (scene, mut w) = world(case, None, 4.0, 16);
+    let tree = &mut w.trees[0];
+    let p = tree.rod_params.clone();
+    let dt = scene.simulation.dt;
+    let gravity = treefire::glam::Vec3::new(0.0, -scene.simulation.gravity, 0.0);
+    let mut drag = vec![treefire::glam::Vec3::ZERO; tree.rods.element_count()];
+    for _ in 0..(4.0 / dt) as usize {
+        treefire::coupling::drag::apply_drag_with(
+            &mut tree.rods,
+            |_| treefire::glam::Vec3::new(10.0, 0.0, 0.0),
+            p.air_density,
+            p.drag_coefficient,
+            &mut drag,
+        );
+        tree.rods.step(dt, gravity);
+        let mut strain = vec![0.0; tree.rods.element_count()];
+        tree.rods.joint_strains(p.strain_unit, &mut strain);
+        tree.rods.break_overstrained_from(tree.params.c_d, &strain, None);
+    }
+    let r = &tree.rods;
+    let n = r.particle_count() as f32;
+    let mean = (0..r.particle_count()).map(|i| r.x[i].x - r.rest_x[i].x).sum::<f32>() / n;
+    let max = (0..r.particle_count()).map(|i| r.x[i].x - r.rest_x[i].x).fold(f32::MIN, f32::max);
+    (mean, max, r.broken.len())
+}
+
+#[test]
+fn real_trees_sway_downwind_like_generated_ones() {
+    // The generated reference: `rod_tree::wind_bends_a_tree_downwind` (1,000-particle
+    // deciduous, 10 m/s: mean shift 5.7 mm, max 11 mm).
+    let mut cases = Vec::new();
+    if let Some(dir) = shared_trees() {
+        cases.push(Case { name: "coffee tree".into(), file: dir.join("cyl_data_coffeetree.txt"), units: None });
+        cases.push(Case {
+            name: "walnut".into(),
+            file: dir.join("walnut_branch_boutdenoylum2.mtg"),
+            units: Some("cm,mm"),
+        });
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("cyl_data_scan0.txt");
+    std::fs::write(&file, scan_like(&scan_specs()[0]).0).unwrap();
+    cases.push(Case { name: "scan-like 0".into(), file, units: None });
+    for case in &cases {
+        let (mean, max, broken) = sway(case);
+        eprintln!(
+            "{}: 10 m/s wind for 4 s: mean downwind shift {:.2} mm, max {:.2} mm, {broken} broken",
+            case.name,
+            mean * 1e3,
+            max * 1e3
+        );
+        assert!(mean > 0.0 && max > 1e-3, "{}: does not sway downwind (mean {mean} m, max {max} m)", case.name);
+        assert!(max < 1.0, "{}: moved {max} m in a 10 m/s wind", case.name);
+        assert_eq!(broken, 0, "{}: a 10 m/s wind broke {broken} joints", case.name);
+    }
 }

@@ -189,12 +189,21 @@ impl ViewerApp {
     fn step_simulation(&mut self, n: u32) {
         let dt = self.scene.simulation.dt;
         let t = Instant::now();
+        let mut done = 0u32;
         for _ in 0..n {
             self.world.step(dt);
+            done += 1;
+            // A blown-up state is not stepped on: pause and say where (reset or load to go on).
+            if let Err(b) = self.world.check_state() {
+                self.playing = false;
+                self.status = format!("{b}; paused (reset or load another scene)");
+                eprintln!("warning: {b}");
+                break;
+            }
         }
         self.sim_seconds += t.elapsed().as_secs_f64();
-        self.steps += n as u64;
-        self.undrawn += n as f32 * dt;
+        self.steps += done as u64;
+        self.undrawn += done as f32 * dt;
     }
 
     /// Draws the world into the view's texture (making or resizing it to `size` first);

@@ -18,7 +18,7 @@
 #[inline]
 pub fn front_height(m: f32, h0: f32, rho: f32, a0: f32) -> f32 {
     let m0 = a0 * h0 * rho * 0.5;
-    if !(m0 > 0.0) {
+    if m0.is_nan() || m0 <= 0.0 {
         return 0.0;
     }
     h0 * (m.max(0.0) / m0).min(1.0).sqrt()
@@ -84,7 +84,7 @@ pub fn mass_loss_rate(k: f32, c: f32, area: f32) -> f32 {
 /// shrinks with its height), m².
 #[inline]
 pub fn front_area(a0: f32, h: f32, h0: f32) -> f32 {
-    if !(h0 > 0.0) {
+    if h0.is_nan() || h0 <= 0.0 {
         // No wood behind the element (a lateral triangle whose depth to the axis
         // is ≤ 0 at a sharp fork): nothing recedes.
         return a0;
