@@ -180,3 +180,24 @@ fn an_emitter_outside_the_domain_is_refused_with_the_bounds() {
         e[0]
     );
 }
+
+#[test]
+fn render_says_how_many_images_up_front_and_prints_no_runtime_dir_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_treefire"));
+    c.args(["render", "--duration", "0.1", "--fps", "10", "--width", "160", "--height", "90", "--out"])
+        .arg(&out)
+        .env_remove("XDG_RUNTIME_DIR");
+    let o = c.output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    if !o.status.success() && stderr.contains("adapter") {
+        println!("skipped: no GPU adapter ({})", stderr.trim());
+        return;
+    }
+    assert!(o.status.success(), "{stderr}");
+    let first = stderr.lines().next().unwrap_or("");
+    assert!(first.contains("2 image(s)") && first.contains("--duration"), "{stderr}");
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+    assert!(out.join("frame_00001.png").is_file());
+}
