@@ -79,7 +79,10 @@ fn main() -> ExitCode {
         let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("error: internal error (a bug, please report): {}{at}", msg.replace('\n', " "));
     }));
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
     if matches!(cli.command, Command::View(_) | Command::Render(_)) {
         private_runtime_dir();
     }
@@ -130,6 +133,32 @@ fn private_runtime_dir() {
             std::env::set_var("XDG_RUNTIME_DIR", &dir);
         }
     }
+}
+
+/// Help and version as clap prints them; any other command-line error as one
+/// line (`error: …`, with clap's tip if it has one) and exit status 2.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        let _ = e.print();
+        return ExitCode::from(2);
+    }
+    let text = e.render().to_string();
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let mut msg = lines.next().unwrap_or("error: bad command line").to_string();
+    if let Some(tip) = lines.find(|l| l.starts_with("tip:")) {
+        msg.push_str("; ");
+        msg.push_str(tip);
+    }
+    if !msg.starts_with("error:") {
+        msg = format!("error: {msg}");
+    }
+    eprintln!("{msg} (treefire --help)");
+    ExitCode::from(2)
 }
 
 /// The error and its causes on one line, each cause once (errors that print

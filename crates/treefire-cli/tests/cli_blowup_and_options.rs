@@ -201,3 +201,30 @@ fn render_says_how_many_images_up_front_and_prints_no_runtime_dir_noise() {
     assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
     assert!(out.join("frame_00001.png").is_file());
 }
+
+#[test]
+fn command_line_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = dir.path().join("t.json");
+    let o = treefire(&["tree", "generate", "--preset", "stick", "-o", tree.to_str().unwrap()], &[]);
+    assert!(o.status.success());
+    for args in [
+        vec!["run", "--duratio", "5"],
+        vec!["run", "--duration", "abc"],
+        vec!["tree", "info", tree.to_str().unwrap(), "--units", "furlong"],
+        vec!["sweep"],
+    ] {
+        let o = treefire(&args, &[]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("error: "), "{args:?}: {stderr}");
+    }
+    // A JSON file refuses a units override, naming the file.
+    let o = treefire(&["tree", "info", tree.to_str().unwrap(), "--units", "cm"], &[]);
+    let e = error_lines(&o);
+    assert!(!o.status.success() && e.len() == 1 && e[0].contains("t.json") && e[0].contains("units"), "{e:?}");
+    // Help still prints in full and exits 0.
+    let o = treefire(&["run", "--help"], &[]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("Usage:"));
+}
