@@ -2,7 +2,9 @@
 //!
 //! Strain of a joint (the particle a where element e meets its parent): the
 //! larger of
-//! - the stretch–shear strain |C_ss| = |(x_b − x_a)/l − d3| ([KS16] Eq. 31), and
+//! - the stretch–shear strain |C_ss − C_in| = |Rᵀ((x_b − x_a)/l − d3) − C_in| ([KS16]
+//!   Eq. 31), less the strain C_in the element carries under gravity in the input
+//!   shape ([`RodState::preload`]), and
 //! - the bend–twist surface strain |κ − κ_in|·r = 2|Ω − Ω_in|/l̄ · r (curvature
 //!   change times the current radius: the strain of the outermost fibre),
 //!   measured from the *input* shape Ω_in, not from the stress-free Ω0 of the
@@ -55,7 +57,7 @@ impl RodState {
         if !self.joint_alive[e] {
             return 0.0;
         }
-        let ss = self.stretch_shear_strain(e).length();
+        let ss = (self.stretch_shear_strain(e) - self.input_stretch[e]).length();
         let bt = bend_twist_surface_strain(self.bend_twist_change(e), self.joint_length[e], self.elem_radius[e]);
         ss.max(bt)
     }

@@ -127,6 +127,9 @@ pub struct RodState {
     /// Darboux vector of each joint in the input shape (before [`RodState::preload`]):
     /// the loaded shape the tree is known to bear; breaking measures strain from it.
     pub input_darboux: Vec<Vec3>,
+    /// Stretch–shear strain of each element in the input shape under gravity (set by
+    /// [`RodState::preload`]; zero before): the load the tree is known to bear.
+    pub input_stretch: Vec<Vec3>,
     /// Mean rest length of the joint's two elements (half the element's length at the ground), m.
     pub joint_length: Vec<f32>,
     /// Bend–twist compliance [bend, twist] of each joint, (N m)⁻¹.
@@ -231,6 +234,7 @@ impl RodState {
             ss_alpha: vec![[0.0; 2]; ne],
             joint_alive: vec![true; ne],
             input_darboux: joint_darboux.clone(),
+            input_stretch: vec![Vec3::ZERO; ne],
             joint_darboux,
             joint_length,
             bt_alpha: vec![[0.0; 2]; ne],
@@ -346,6 +350,11 @@ impl RodState {
     /// stretch–shear constraints exert no net torque, so equilibrium in the input
     /// shape needs C = α·(B·R_pᵀ)⁻ᵀ·G, i.e. a stress-free value Ω0' = Ω0 − C.
     /// Exact for the discrete rods. Call once, before anything breaks.
+    ///
+    /// It also records the stretch–shear strain each element carries in that
+    /// equilibrium ([`RodState::input_stretch`]): the weight F of the subtree from
+    /// b on balances the constraint force (∂C/∂x_b)ᵀλ = R·λ/l, so C = α ⊙ (l·Rᵀ·F)
+    /// (shear compliance for x and y, stretch for z).
     pub fn preload(&mut self, gravity: Vec3) {
         let n = self.particle_count();
         let mut sub_m = self.mass.clone();
@@ -364,6 +373,12 @@ impl RodState {
             let c = Vec3::new(ab, ab, at) * (jac.transpose().inverse() * torque);
             if c.is_finite() {
                 self.joint_darboux[e] -= c;
+            }
+            let [a_shear, a_stretch] = self.ss_alpha[e];
+            let f = self.q[e].conjugate() * (gravity * sub_m[b]) * self.rest_length[e];
+            let stretch = Vec3::new(a_shear * f.x, a_shear * f.y, a_stretch * f.z);
+            if stretch.is_finite() {
+                self.input_stretch[e] = stretch;
             }
         }
     }
