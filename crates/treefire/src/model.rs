@@ -65,17 +65,16 @@ impl TreeModel {
         let mut rest = RodRestState::from_tree(&graph, rho);
         let mesh = BranchMesh::build(&graph, &rest, mesh, rho)?;
         // One wood mass for the tree: the rods carry exactly what the surface
-        // elements burn (Σ M0; the two volumes differ by the mesh's
-        // discretisation, < 1 %).
-        let m0: f64 = mesh.elements.mass.iter().map(|&m| m as f64).sum();
-        rest.scale_mass(m0 / rest.total_mass());
+        // elements burn (Σ M0). The cones and the mesh differ by the mesh's
+        // inscribed rings: up to 17 % less wood on thin branches (docs/validation.md).
+        rest.scale_mass(mesh.elements.total_mass() / rest.total_mass());
         Ok(TreeModel { graph, rest, mesh, rho })
     }
 
     /// Wood mass, kg: Σ M0 of the surface elements (the one definition used by
     /// `tree info`, the metrics and the summary).
     pub fn wood_mass(&self) -> f64 {
-        self.mesh.elements.mass.iter().map(|&m| m as f64).sum()
+        self.mesh.elements.total_mass()
     }
 
     /// Counts and sizes.
