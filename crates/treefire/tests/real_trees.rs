@@ -188,6 +188,11 @@ fn stand(case: &Case) -> (usize, f32, f32) {
         let d = r.x.iter().zip(&r.rest_x).map(|(x, x0)| x.distance(*x0)).fold(0.0f32, f32::max);
         max_disp = max_disp.max(d);
     }
+    // Unburnt wood at ambient temperature has no char and no pyrolysis depth: exactly 0.
+    let m = w.metrics();
+    assert_eq!(m.charred_fraction, 0.0, "{}: charred fraction {}", case.name, m.charred_fraction);
+    assert_eq!(m.mean_pyrolysis_depth_m, 0.0, "{}: pyrolysis depth {}", case.name, m.mean_pyrolysis_depth_m);
+    assert_eq!(m.mean_char_thickness_m, 0.0, "{}: char {}", case.name, m.mean_char_thickness_m);
     (w.trees[0].rods.broken.len(), max_disp, w.trees[0].model.graph.height())
 }
 
