@@ -42,15 +42,15 @@ pub fn finish_failed(
         tree_initial_mass,
         &crate::run_trees::tree_sources(scene),
     );
+    let frames_done = blowup.frame.saturating_sub(1);
     let mut json = serde_json::to_value(&summary)?;
     if let Some(obj) = json.as_object_mut() {
         obj.insert("failed".into(), true.into());
         obj.insert("failure".into(), serde_json::to_value(&blowup)?);
         obj.insert("failure_message".into(), blowup.to_string().into());
-        obj.insert("frames_done".into(), (blowup.frame.saturating_sub(1)).into());
+        obj.insert("frames_done".into(), frames_done.into());
         obj.insert("frames_planned".into(), frames.into());
     }
     write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
-    let frames_done = blowup.frame.saturating_sub(1);
     Err(BlewUp { blowup, frames_done, frames, rows: rows.len(), out: out.display().to_string() }.into())
 }

@@ -101,19 +101,7 @@ pub fn finish(
     match TreeGraph::from_parents(raw) {
         Ok(built) => {
             warnings.extend(built.warnings);
-            let g = built.graph;
-            let before = g.wood_volume();
-            let (graph, merged) = g.merged_short_edges();
-            if merged > 0 {
-                warnings.push(format!(
-                    "merged {merged} node(s) whose edge was shorter than its branch radius (at least {} mm): \
-                     wood volume {:.3} -> {:.3} L",
-                    crate::tree::graph::MIN_SEGMENT_LENGTH * 1e3,
-                    before * 1e3,
-                    graph.wood_volume() * 1e3
-                ));
-            }
-            Ok(LoadedTree { graph, warnings, format })
+            Ok(LoadedTree { graph: built.graph, warnings, format })
         }
         Err(source) => {
             let line = source.node().and_then(|n| node_line.get(n).copied());
@@ -281,6 +269,19 @@ pub fn parse_with(path: &Path, text: &str, format: TreeFormat, units: &Units) ->
             l
         }
     };
+    // Conditioning and checks on the tree in metres, after any unit override.
+    let before = loaded.graph.wood_volume();
+    let (graph, merged) = loaded.graph.merged_short_edges();
+    if merged > 0 {
+        loaded.warnings.push(format!(
+            "merged {merged} node(s) whose edge was shorter than its branch radius (at least {} mm): \
+             wood volume {:.3} -> {:.3} L",
+            crate::tree::graph::MIN_SEGMENT_LENGTH * 1e3,
+            before * 1e3,
+            graph.wood_volume() * 1e3
+        ));
+    }
+    loaded.graph = graph;
     loaded.warnings.extend(plausibility_warnings(&loaded.graph));
     Ok(loaded)
 }
