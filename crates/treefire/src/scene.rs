@@ -265,7 +265,7 @@ impl Scene {
         let Some(over) = &self.trees[i].combustion else { return Ok(self.combustion.clone()) };
         let mut table = toml::Table::try_from(&self.combustion).map_err(|e| e.to_string())?;
         for (k, v) in over {
-            table.insert(k.clone(), v.clone());
+            table.insert(CombustionParams::canonical_key(k).to_string(), v.clone());
         }
         let p: CombustionParams = toml::Value::Table(table)
             .try_into()

@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use crate::params::CombustionParams;
 use crate::scene::{Scene, SceneError};
 
 /// One `key = value` override.
@@ -110,7 +111,17 @@ pub fn set_path(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<
                 };
             }
             None if last => {
-                let v = coerce(table.get(name), value);
+                // A combustion key may be given by its older name: set the
+                // current one, so the two spellings never meet in one table.
+                let in_combustion = n > 0 && segs[n - 1].name == "combustion";
+                let name = if in_combustion { CombustionParams::canonical_key(name) } else { name };
+                let old = if in_combustion {
+                    let alias = CombustionParams::FIELDS.iter().find(|d| d.name == name).and_then(|d| d.alias);
+                    alias.and_then(|a| table.remove(a))
+                } else {
+                    None
+                };
+                let v = coerce(table.get(name).or(old.as_ref()), value);
                 table.insert(name.into(), v);
                 return Ok(());
             }
@@ -235,5 +246,22 @@ mod tests {
         }
         assert!(Override::new("tree[x].scale", "1").unwrap_err().contains("tree[x]"));
         assert!(Override::new("a..b", "1").is_err());
+    }
+
+    /// An older key name and the current one are one parameter, whichever the
+    /// scene and the override use.
+    #[test]
+    fn old_and_new_names_are_one_key() {
+        let text = "[combustion]\nc_d = 0.2\n[[tree]]\npreset = \"fir\"\n[tree.combustion]\nw = 2e-3\n";
+        for key in ["combustion.c_d", "combustion.breaking_coefficient"] {
+            let o = [Override::new(key, "0.7").unwrap()];
+            let s = parse_with_overrides(text, Path::new(P), &o).unwrap();
+            assert_eq!(s.combustion.breaking_coefficient, 0.7, "{key}");
+            assert_eq!(s.tree_combustion(0).unwrap().evaporation_rate, 2e-3);
+            assert_eq!(s.tree_combustion(0).unwrap().breaking_coefficient, 0.7);
+        }
+        let o = [Override::new("tree[0].combustion.evaporation_rate", "3e-3").unwrap()];
+        let s = parse_with_overrides(text, Path::new(P), &o).unwrap();
+        assert_eq!(s.tree_combustion(0).unwrap().evaporation_rate, 3e-3);
     }
 }

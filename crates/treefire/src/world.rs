@@ -144,7 +144,7 @@ impl BurningTree {
         self.rods.update_strain_from(&self.joint_strain);
         if p.breaking {
             let sums = (&self.burnt.particle_m[..], &self.burnt.particle_m0[..]);
-            self.rods.break_overstrained_from(self.params.c_d, &self.joint_strain, Some(sums));
+            self.rods.break_overstrained_from(self.params.breaking_coefficient, &self.joint_strain, Some(sums));
         }
     }
 

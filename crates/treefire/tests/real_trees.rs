@@ -377,7 +377,7 @@ fn sway(case: &Case) -> (f32, f32, usize) {
         tree.rods.step(dt, gravity);
         let mut strain = vec![0.0; tree.rods.element_count()];
         tree.rods.joint_strains(p.strain_unit, &mut strain);
-        tree.rods.break_overstrained_from(tree.params.c_d, &strain, None);
+        tree.rods.break_overstrained_from(tree.params.breaking_coefficient, &strain, None);
     }
     let r = &tree.rods;
     let n = r.particle_count() as f32;

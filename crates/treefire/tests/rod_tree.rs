@@ -77,7 +77,7 @@ fn max_speed(s: &RodState) -> f32 {
 
 fn breaking_step(s: &mut RodState, p: &RodParams) -> usize {
     s.update_strain(p.strain_unit);
-    s.break_overstrained(CombustionParams::default().c_d, p.strain_unit, None)
+    s.break_overstrained(CombustionParams::default().breaking_coefficient, p.strain_unit, None)
 }
 
 /// A Y: 1 m trunk (r 3 cm), two 0.8 m branches at ±45° (r 1 cm).
@@ -196,7 +196,7 @@ fn burnt_branch_breaks_under_its_own_weight_and_rests_on_the_ground() {
         pm[i] = left;
     }
     let pm0 = vec![1.0f32; s.particle_count()];
-    let cd = CombustionParams::default().c_d;
+    let cd = CombustionParams::default().breaking_coefficient;
     for _ in 0..(6.0 / dt()) as usize {
         s.step(dt(), g());
         s.update_strain(p.strain_unit);
@@ -255,7 +255,7 @@ fn no_nan_in_ten_thousand_frames_with_burning_wind_and_pulling() {
     let graph = generate(&spec).unwrap();
     let mut s = rods_of(&graph, &p);
     let ne = s.element_count();
-    let cd = CombustionParams::default().c_d;
+    let cd = CombustionParams::default().breaking_coefficient;
     let mut pm = vec![1.0f32; s.particle_count()];
     let pm0 = vec![1.0f32; s.particle_count()];
     for f in 0..10_000usize {

@@ -6,7 +6,7 @@ use eframe::egui::{self, Color32, RichText};
 use treefire::params::CombustionParams;
 use treefire::world::World;
 
-use super::table2::TABLE2;
+use super::table2::table2;
 use super::tools::Tool;
 use super::view3d;
 
@@ -89,15 +89,15 @@ pub fn parameters(ui: &mut egui::Ui, p: &mut CombustionParams) -> bool {
     let mut changed = false;
     ui.label(RichText::new("Combustion ([P17] Table 2)").strong());
     egui::Grid::new("table2").num_columns(2).show(ui, |ui| {
-        for s in &TABLE2 {
-            let mut v = (s.get)(p);
-            ui.label(s.symbol).on_hover_text(s.meaning);
+        for s in &table2() {
+            let mut v = s.get(p);
+            ui.label(s.symbol()).on_hover_text(s.meaning());
             let mut slider = egui::Slider::new(&mut v, s.lo..=s.hi).logarithmic(s.log).suffix(format!(" {}", s.unit));
             if s.hi < 0.1 {
                 slider = slider.custom_formatter(|x, _| format!("{x:.2e}"));
             }
             if ui.add(slider).changed() {
-                (s.set)(p, v.clamp(s.lo, s.hi));
+                s.set(p, v.clamp(s.lo, s.hi));
                 changed = true;
             }
             ui.end_row();

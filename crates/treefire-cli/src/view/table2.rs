@@ -2,123 +2,57 @@
 //! the ranges `CombustionParams::validate` accepts, and how a change reaches
 //! every tree of the running world.
 
-use treefire::params::CombustionParams;
+use treefire::params::{reference::pretty_unit, CombustionParams, ParamDecl, Slider};
 use treefire::world::World;
 
-/// One slider.
+/// One slider: a declared parameter with a slider (`params::ParamDecl::slider`).
 pub struct ParamSpec {
-    /// Symbol as in [P17].
-    pub symbol: &'static str,
-    /// What it does, for the tooltip.
-    pub meaning: &'static str,
-    /// Unit.
-    pub unit: &'static str,
-    /// Range.
+    /// The parameter's declaration.
+    pub decl: &'static ParamDecl,
+    /// Its unit as shown.
+    pub unit: String,
+    /// Range, as f32.
     pub lo: f32,
-    /// Range.
+    /// Range, as f32.
     pub hi: f32,
     /// Logarithmic slider.
     pub log: bool,
-    /// Read.
-    pub get: fn(&CombustionParams) -> f32,
-    /// Write.
-    pub set: fn(&mut CombustionParams, f32),
 }
 
-/// κ, c_min, c_r, Δm, W, b_dry, S_M, a, c_d ([P17] Table 2; ranges of `params.rs`).
-pub const TABLE2: [ParamSpec; 9] = [
-    ParamSpec {
-        symbol: "κ",
-        meaning: "char contraction (Eq. 5)",
-        unit: "",
-        lo: 0.5,
-        hi: 1.0,
-        log: false,
-        get: |p| p.kappa,
-        set: |p, v| p.kappa = v,
-    },
-    ParamSpec {
-        symbol: "c_min",
-        meaning: "minimum insulation under thick char (Eq. 6)",
-        unit: "",
-        lo: 0.0,
-        hi: 1.0,
-        log: false,
-        get: |p| p.c_min,
-        set: |p, v| p.c_min = v,
-    },
-    ParamSpec {
-        symbol: "c_r",
-        meaning: "char insulation rate (Eq. 6)",
-        unit: "1/m",
-        lo: 50.0,
-        hi: 250.0,
-        log: false,
-        get: |p| p.c_r,
-        set: |p, v| p.c_r = v,
-    },
-    ParamSpec {
-        symbol: "Δm",
-        meaning: "mass-loss rate of a pyrolysing surface (Eq. 8)",
-        unit: "kg/m²s",
-        // The f32 nearest 0.01e-3 lies below validate()'s f64 bound; start just above it.
-        lo: 0.0101e-3,
-        hi: 10e-3,
-        log: true,
-        get: |p| p.delta_m,
-        set: |p, v| p.delta_m = v,
-    },
-    ParamSpec {
-        symbol: "W",
-        meaning: "moisture (Eq. 9–10); live: scales the water left in every element",
-        unit: "",
-        lo: 0.0,
-        hi: 1.0,
-        log: false,
-        get: |p| p.moisture,
-        set: |p, v| p.moisture = v,
-    },
-    ParamSpec {
-        symbol: "b_dry",
-        meaning: "heat transfer of dry wood (Eq. 9, 12)",
-        unit: "1/s",
-        lo: 0.0301, // f32 0.03 lies below validate()'s f64 bound
-        hi: 1.0,
-        log: true,
-        get: |p| p.b_dry,
-        set: |p, v| p.b_dry = v,
-    },
-    ParamSpec {
-        symbol: "S_M",
-        meaning: "smoke per kg of pyrolysed wood (Eq. 11)",
-        unit: "1/kg",
-        lo: 0.0,
-        hi: 400.0,
-        log: false,
-        get: |p| p.s_m,
-        set: |p, v| p.s_m = v,
-    },
-    ParamSpec {
-        symbol: "a",
-        meaning: "heat diffusion along the bark (Eq. 12)",
-        unit: "m²/s",
-        lo: 0.101e-7, // f32 0.1e-7 lies below validate()'s f64 bound
-        hi: 0.999e-7, // f32 1e-7 lies above the bound
-        log: true,
-        get: |p| p.a,
-        set: |p, v| p.a = v,
-    },
-    ParamSpec {
-        symbol: "c_d",
-        meaning: "breaking strain coefficient (Eq. 15)",
-        unit: "m",
-        lo: 0.0,
-        hi: 1.0,
-        log: false,
-        get: |p| p.c_d,
-        set: |p, v| p.c_d = v,
-    },
-];
+impl ParamSpec {
+    /// Symbol as in [P17].
+    pub fn symbol(&self) -> &'static str {
+        self.decl.symbol
+    }
+
+    /// What it does and where it enters, for the tooltip.
+    pub fn meaning(&self) -> String {
+        format!("{} {}", self.decl.meaning, self.decl.equation)
+    }
+
+    /// The current value.
+    pub fn get(&self, p: &CombustionParams) -> f32 {
+        p.get(self.decl.name).unwrap_or(0.0) as f32
+    }
+
+    /// Sets the value.
+    pub fn set(&self, p: &mut CombustionParams, v: f32) {
+        p.set(self.decl.name, v as f64);
+    }
+}
+
+/// κ, c_min, c_r, Δm, W, b_dry, S_M, a, c_d ([P17] Table 2): the combustion
+/// parameters declared with a slider, over their declared ranges.
+pub fn table2() -> Vec<ParamSpec> {
+    CombustionParams::FIELDS
+        .iter()
+        .filter(|d| d.slider != Slider::None)
+        .map(|d| {
+            let (lo, hi) = d.range.unwrap_or((0.0, 1.0));
+            ParamSpec { decl: d, unit: pretty_unit(d.unit), lo: lo as f32, hi: hi as f32, log: d.slider == Slider::Log }
+        })
+        .collect()
+}
 
 /// Copies the nine Table 2 values of `p` into every tree of `world`, now.
 /// W is a state as well as a parameter: the water each surface element and
@@ -126,8 +60,8 @@ pub const TABLE2: [ParamSpec; 9] = [
 pub fn apply(world: &mut World, p: &CombustionParams) {
     for tree in &mut world.trees {
         let old_w = tree.params.moisture;
-        for spec in &TABLE2 {
-            (spec.set)(&mut tree.params, (spec.get)(p));
+        for spec in &table2() {
+            spec.set(&mut tree.params, spec.get(p));
         }
         if old_w != p.moisture {
             rescale(&mut tree.surface.w, old_w, p.moisture);
@@ -148,16 +82,19 @@ mod tests {
 
     #[test]
     fn slider_ranges_are_the_validated_ranges() {
-        for s in &TABLE2 {
+        let sliders = table2();
+        let symbols: Vec<&str> = sliders.iter().map(|s| s.symbol()).collect();
+        assert_eq!(symbols, ["κ", "c_min", "c_r", "Δm", "W", "b_dry", "S_M", "a", "c_d"]);
+        for s in &sliders {
             let mut p = CombustionParams::default();
-            (s.set)(&mut p, s.lo);
-            assert!(p.validate().is_ok(), "{} = {} refused", s.symbol, s.lo);
-            (s.set)(&mut p, s.hi);
-            assert!(p.validate().is_ok(), "{} = {} refused", s.symbol, s.hi);
-            (s.set)(&mut p, s.hi * 1.01 + 1e-9);
-            assert!(p.validate().is_err(), "{} above its slider range accepted", s.symbol);
-            let d = (s.get)(&CombustionParams::default());
-            assert!((s.lo..=s.hi).contains(&d), "{} default {d} outside its slider", s.symbol);
+            s.set(&mut p, s.lo);
+            assert!(p.validate().is_ok(), "{} = {} refused", s.symbol(), s.lo);
+            s.set(&mut p, s.hi);
+            assert!(p.validate().is_ok(), "{} = {} refused", s.symbol(), s.hi);
+            s.set(&mut p, s.hi * 1.01 + 1e-9);
+            assert!(p.validate().is_err(), "{} above its slider range accepted", s.symbol());
+            let d = s.get(&CombustionParams::default());
+            assert!((s.lo..=s.hi).contains(&d), "{} default {d} outside its slider", s.symbol());
         }
     }
 

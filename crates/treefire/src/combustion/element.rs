@@ -87,7 +87,7 @@ impl FrameConstants {
             b_wet: p.b_wet_ratio * p.b_dry,
             blow_off: blow_off::BlowOff::new(p.blow_off_speed),
             t_flame: p.flame_temperature,
-            w_e: p.w,
+            w_e: p.evaporation_rate,
             t_amb,
             t0: p.t0,
             t1: p.t1,
