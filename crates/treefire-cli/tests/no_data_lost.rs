@@ -1,4 +1,4 @@
-//! No data lost (issue 9): a `treefire run` killed by SIGINT, SIGTERM or
+//! No data lost: a `treefire run` killed by SIGINT, SIGTERM or
 //! SIGKILL at several moments leaves only complete, valid outputs (CSV with
 //! consistent columns, JSON that parses, a PNG that decodes) and no temporary
 //! file that could pass for an output; SIGINT/SIGTERM stop after the current

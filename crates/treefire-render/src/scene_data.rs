@@ -18,7 +18,7 @@ use crate::sparks::Sparks;
 // scale. Charcoal absorbs visible light within micrometres, so a pyrolysed
 // surface is black once a few tens of µm have charred. The simulated char layer
 // of the default scene is 2–65 µm at 15 s (it grows slower than real wood's
-// ~0.6–1 mm/min, see docs/architecture.md "Renderer look (session 3)"), so a 2 mm
+// ~0.6–1 mm/min, see docs/architecture.md, "Renderer look"), so a 2 mm
 // scale left every burnt branch bark-brown; 30 µm makes it black.
 pub const CHAR_BLACK_THICKNESS: f32 = 30.0e-6;
 /// Spark sprite radius, m.

@@ -21,7 +21,7 @@ seed = 3
 
 [fire]
 velocity_resolution = 32
-# As scenes/readme_frame.toml (stronger cooling on top of the session-4 plume
+# As scenes/readme_frame.toml (stronger cooling on top of the default plume
 # model, which still leaves the plume ~3× hotter than Heskestad's correlation).
 gamma = 3.0
 

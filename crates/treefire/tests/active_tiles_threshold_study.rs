@@ -2,7 +2,7 @@
 //! of `treefire bench fire --scene tree`): the sparse solver with several
 //! quiet thresholds (ε_T, ε_S) against the dense one (ε = 0) after the same
 //! number of world steps. Prints one table row per threshold (docs/benchmarks.md
-//! "Active tiles (session 5)"). Slow (≈ 1 min per run in release): ignored by
+//! "Active tiles"). Slow (≈ 1 min per run in release): ignored by
 //! default, run with
 //!
 //!     cargo test --release -p treefire --test active_tiles_threshold_study -- --ignored --nocapture

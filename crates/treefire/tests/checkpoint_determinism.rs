@@ -1,4 +1,4 @@
-//! Checkpoints and determinism of the whole world (issue 7 items 3 and 4):
+//! Checkpoints and determinism of the whole world:
 //! - the same scene and seed on a rayon pool of a fixed size, run twice,
 //!   ends in bit-identical state (every array of the checkpoint walk);
 //! - 1 thread and 2 threads end in bit-identical state (measured: the kernels

@@ -108,7 +108,7 @@ fn sparse_and_dense_solvers_agree_on_a_plume() {
     assert!(dt_max / t_max < 0.01, "temperature differs by {} of its peak", dt_max / t_max);
     assert!(ds_max / s_max < 0.01, "smoke differs by {} of its peak", ds_max / s_max);
     assert!(act_s <= act_d, "sparse stepped more tiles ({act_s}) than dense ({act_d})");
-    // The default thresholds (1 K, 0.01 since session 5) must keep the fields
+    // The default thresholds (1 K, 0.01) must keep the fields
     // within 1e-4 relative L2 and total of the dense ones (measured 0 here; on
     // the Fig. 1 tree scene 3e-8 / 4e-8, docs/physics.md "Active tiles").
     let (l2_t, sum_t) = rel_l2_and_sum(td, ts);

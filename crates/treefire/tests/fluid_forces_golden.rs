@@ -1,4 +1,4 @@
-//! The fused force / sub-grid passes of session 5 (vorticity and strain in
+//! The fused force / sub-grid passes (vorticity and strain in
 //! one slab pass, the ideal-gas buoyancy inside the force slab, the eddy
 //! viscosity fused with the face update, the source rows skipped when all
 //! zero) reorder no floating-point operation, with and without splat sources: after 40 plume steps T, S and
@@ -48,8 +48,8 @@ fn hash(s: &FluidSolver) -> u64 {
 
 fn cases() -> Vec<(&'static str, FluidParams, bool)> {
     // `sparse: false` (the default is true) so that "dense" is the dense
-    // solver; the quiet thresholds pinned to the values of d5c95c5 (session 5
-    // raised the defaults) so that the hashes test the fusion alone.
+    // solver; the quiet thresholds pinned (ε_T = 0.01 K, ε_S = 1e-4, not the
+    // defaults) so that the hashes test the fusion alone and do not move with the defaults.
     let base = FluidParams {
         velocity_resolution: 24,
         sparse: false,

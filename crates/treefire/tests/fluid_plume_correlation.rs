@@ -1,5 +1,5 @@
 //! The plume above a fire emitter against fire-plume correlations
-//! (docs/physics.md "Plume model (session 4)"): in the plume region
+//! (docs/physics.md, "Plume model"): in the plume region
 //! (3.5–5.5 m) the time-averaged centreline excess temperature is within a
 //! factor 1.6 of Heskestad (1984) and 2.5 of McCaffrey (1979), with the
 //! convective heat flux Q_c measured in the run itself, and decays with
@@ -11,7 +11,7 @@
 //! it conserves.
 //!
 //! Run `cargo test --release -p treefire --test fluid_plume_correlation -- --nocapture`
-//! to see the profiles; `-- --ignored` also prints the old (session 3) model.
+//! to see the profiles; `-- --ignored` also prints [P17]'s model (no sub-grid mixing, Boussinesq buoyancy).
 
 use treefire::fluid::{Emitter, FireEmitter, FluidDomain, FluidSolver, AIR_CP, AIR_DENSITY};
 use treefire::glam::Vec3;
@@ -191,14 +191,14 @@ const PLUME_LO: f64 = 3.5;
 const PLUME_HI: f64 = 5.5;
 
 /// The default model (Smagorinsky C_s = 0.2, Pr_t = 0.5, ideal-gas
-/// buoyancy): the plume cools with height, clearly unlike the session 3 model.
+/// buoyancy): the plume cools with height, clearly unlike [P17]'s model (no sub-grid mixing, Boussinesq buoyancy).
 #[test]
 fn default_plume_cools_with_height() {
     let p = FluidParams { velocity_resolution: 48, ..Default::default() };
     let prof = run_plume(&p, 150, 100);
     let (heskestad, mccaffrey, slope) = report("default model", &prof);
     let _ = (heskestad, mccaffrey);
-    assert!(slope < -0.4, "centreline decay exponent {slope:.2} (session 3 model −0.01, Heskestad −5/3)");
+    assert!(slope < -0.4, "centreline decay exponent {slope:.2} ([P17]'s model −0.01, Heskestad −5/3)");
 }
 
 /// With the sub-grid mixing raised to C_s = 0.3, Pr_t = 0.3, 2 substeps (the resolved
@@ -215,7 +215,7 @@ fn calibrated_plume_follows_heskestad() {
     };
     let prof = run_plume(&p, 150, 100);
     let (heskestad, mccaffrey, slope) = report("C_s 0.3, Pr_t 0.3", &prof);
-    // Measured: 1.46 / 2.11 / −0.75; session 3 model: 2.86 / 4.68 / −0.01.
+    // Measured: 1.46 / 2.11 / −0.75; [P17]'s model: 2.86 / 4.68 / −0.01.
     assert!(heskestad < 1.6, "centreline excess off Heskestad by a factor {heskestad:.2} (limit 1.6)");
     assert!(mccaffrey < 2.5, "centreline excess off McCaffrey by a factor {mccaffrey:.2} (limit 2.5)");
     // Heskestad's −5/3 is not reached (docs/physics.md): the fixed-width
@@ -223,11 +223,11 @@ fn calibrated_plume_follows_heskestad() {
     assert!((-2.4..=-0.6).contains(&slope), "centreline decay exponent {slope:.2}, Heskestad −5/3");
 }
 
-/// The session-3 model (Boussinesq β = 0.03, molecular α, no sub-grid model) for comparison.
+/// [P17]'s model (Boussinesq β = 0.03, molecular α, no sub-grid model) for comparison.
 #[test]
 #[ignore]
-fn old_model_profile() {
+fn p17_model_profile() {
     let p = FluidParams { velocity_resolution: 48, smagorinsky: 0.0, ideal_gas_buoyancy: false, ..Default::default() };
     let prof = run_plume(&p, 150, 100);
-    report("old model", &prof);
+    report("[P17] model", &prof);
 }

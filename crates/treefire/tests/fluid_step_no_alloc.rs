@@ -1,8 +1,8 @@
 //! `FluidSolver::step` allocates nothing (the project bar): after warm-up
 //! steps, a counting global allocator sees no allocation during further
 //! steps of the plume (dense, active tiles, velocity tiles, splat sources).
-//! Guards the stack row caches of the fused force / eddy passes (session 5)
-//! and every other stage.
+//! Guards the stack row caches of the fused force / eddy passes and every
+//! other stage.
 
 mod plume_support;
 

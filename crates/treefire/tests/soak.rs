@@ -1,4 +1,4 @@
-//! Soak test (issue 9): a bush under a torch, in a gusting wind, dragged by a
+//! Soak test: a bush under a torch, in a gusting wind, dragged by a
 //! moving grab and breaking, stepped for many frames. After every frame no
 //! state anywhere (rods, mesh, leaves, surface elements, fire grid) is NaN or
 //! infinite and the total wood + leaf mass never increases (pyrolysis and
