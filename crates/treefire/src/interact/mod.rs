@@ -3,9 +3,9 @@
 //! the tests call the same functions; the viewer only turns the mouse into
 //! [`Ray`]s and world points.
 //!
-//! - [`pick`]: a ray against the current rod elements (capsules of their
+//! - [`pick`](mod@pick): a ray against the current rod elements (capsules of their
 //!   current, burnt radius) → [`Hit`];
-//! - [`ignite`]: a fire emitter at the hit point for a few seconds;
+//! - [`ignite`](mod@ignite): a fire emitter at the hit point for a few seconds;
 //! - [`drag`]: the hit particle pulled by the rods' compliant grab
 //!   constraint toward a point on a plane facing the camera; released, the
 //!   branch sways back;

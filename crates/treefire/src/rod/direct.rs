@@ -152,7 +152,7 @@ fn f6(a: Vec3, b: Vec3) -> V6f {
     [a.x, a.y, a.z, b.x, b.y, b.z]
 }
 
-/// ∂Ω/∂θ_c = B·R_pᵀ with B = ½(s·I − [Ω]×), w = (Ω, s) = q̄_p·q_c ([KS16] Eq. 29 differentiated
+/// ∂Ω/∂θ_c = B·R_pᵀ with B = ½(s·I − \[Ω\]×), w = (Ω, s) = q̄_p·q_c ([KS16] Eq. 29 differentiated
 /// for a world-frame rotation δθ of q_c; the parent gets −B·R_pᵀ).
 /// When w's scalar part is negative, Ω is taken from −w (see `bend_twist_violation`), and so is B.
 pub fn darboux_jacobian(q_p: Quat, q_c: Quat) -> DMat3 {
