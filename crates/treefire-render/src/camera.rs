@@ -1,5 +1,5 @@
 //! Orbit camera: a target point, a distance, yaw and pitch; +Y up, right-handed
-//! (DESIGN.md conventions). Used by the renderer and by the viewer for picking.
+//! (docs/architecture.md, "Conventions"). Used by the renderer and by the viewer for picking.
 
 use glam::{Mat4, Vec3, Vec4};
 use treefire::interact::Ray;

@@ -1,7 +1,7 @@
 //! Steps the scene of one `treefire bench` row (a [P17] Table 1 figure) for a
 //! fixed number of frames, untimed: a harness for instruction and cache-miss
 //! counts of TC (`valgrind --tool=callgrind
-//! --toggle-collect=treefire::world::BurningTree::combust`).
+//! --toggle-collect=treefire::world::BurningTree::combustion`).
 //!
 //! `cargo run --release -p treefire --example combustion_profile -- [figure] [frames] [threads]`
 //! (defaults 14, 4, 1). The scene is `treefire bench`'s (`treefire::table1`:

@@ -1,7 +1,7 @@
 //! Steps the Fig. 14 row of `treefire bench` (five `deciduous` trees, 22.8k particles,
 //! 191k vertices, 43k leaves, burning) for a fixed number of frames, untimed: a harness
 //! for instruction counts of TT (`valgrind --tool=callgrind
-//! --toggle-collect='treefire::world::World::tree_dynamics' …`, and `skin_and_char`).
+//! --toggle-collect='treefire::world::World::rod_dynamics' …`, and `skin_and_char`).
 //!
 //! `cargo run --release -p treefire --example tt_profile -- [frames] [threads] [scale]`
 //! (defaults 3, 1, 1.0; 5 warm-up frames first). Prints the TT of each frame and a

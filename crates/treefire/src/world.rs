@@ -1,4 +1,5 @@
-//! [`World::step`]: one frame of treefire, top to bottom (DESIGN.md, [P17] §7).
+//! [`World::step`]: one frame of treefire, top to bottom ([P17] §7;
+//! docs/architecture.md, "The frame").
 //! Each stage is one named call, timed into [`FrameTimings`]; the math lives
 //! in the kernels of `combustion`, `fluid`, `rod`, `mesh` and `coupling`.
 
@@ -23,11 +24,11 @@ use crate::rod::RodState;
 /// Wall-clock cost of the last frame per subsystem, ms ([P17] Table 1).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameTimings {
-    /// TF: the fire (sources splatted, fluid step).
+    /// TF: stage `fire` (sources splatted, fluid step).
     pub fire_ms: f64,
-    /// TT: tree dynamics (rods, skinning, char deformation).
+    /// TT: stages `rod_dynamics` and `skin_and_char`.
     pub tree_ms: f64,
-    /// TC: combustion (air sampling, surface and leaf kernels).
+    /// TC: stage `combustion` (air sampling, surface and leaf kernels).
     pub combustion_ms: f64,
 }
 
@@ -165,10 +166,11 @@ impl BurningTree {
             + self.leaf_sources.heat_w.iter().map(|&q| q as f64).sum::<f64>()
     }
 
-    /// Stage 2: sample T_a, then advance surface elements and leaves (Eq. 4–13).
-    /// Never inlined, so that profilers can count TC on its own (docs/benchmarks.md).
+    /// Stage `combustion` of this tree: sample T_a, then advance surface elements
+    /// and leaves (Eq. 4–13). Never inlined, so that profilers can count TC on its
+    /// own (docs/benchmarks.md).
     #[inline(never)]
-    fn combust(&mut self, fluid: &FluidSolver, t_amb: f32, dt: f32) {
+    fn combustion(&mut self, fluid: &FluidSolver, t_amb: f32, dt: f32) {
         coupling::air::sample_air(fluid, &self.element_centres, &mut self.t_air, &mut self.air_speed);
         coupling::air::sample_air(fluid, &self.leaf_positions, &mut self.leaf_t_air, &mut self.leaf_air_speed);
         self.model.mesh.apply_laplacian(&self.surface.t_s, &mut self.laplacian);
@@ -188,17 +190,18 @@ impl BurningTree {
         self.leaves.step(&self.params, t_amb, &self.leaf_t_air, &self.leaf_air_speed, dt, &mut self.leaf_sources);
     }
 
-    /// Stage 3a: the heat and smoke of this frame into the fire grid.
-    fn release(&self, fluid: &mut FluidSolver, dt: f32) {
+    /// Stage `fire`, this tree's part: the heat and smoke of this frame into the fire grid.
+    fn fire(&self, fluid: &mut FluidSolver, dt: f32) {
         let s = &self.sources;
         coupling::sources::splat_sources(fluid, &self.element_centres, &s.heat_w, &s.smoke, dt);
         let l = &self.leaf_sources;
         coupling::sources::splat_sources(fluid, &self.leaf_positions, &l.heat_w, &l.smoke, dt);
     }
 
-    /// Stage 5: char deformation of the mesh ([P17] Eq. 14), then skinning to the rods.
+    /// Stage `skin_and_char` of this tree: char deformation of the mesh ([P17]
+    /// Eq. 14), then skinning to the rods.
     #[inline(never)]
-    fn deform(&mut self) {
+    fn skin_and_char(&mut self) {
         let s = &self.surface;
         let mesh = &self.model.mesh;
         let (rods, rot) = (&self.rods, &mut self.rotation);
@@ -243,7 +246,8 @@ impl World {
         World { sim, trees, fluid, time: 0.0, timings: FrameTimings::default(), frame: 0, radiation }
     }
 
-    /// One frame of `dt` seconds ([P17] §7; DESIGN.md "World::step").
+    /// One frame of `dt` seconds ([P17] §7): `combustion`, `fire`, `rod_dynamics`,
+    /// `skin_and_char` (docs/architecture.md, "The frame").
     pub fn step(&mut self, dt: f32) {
         let t = Instant::now();
         self.combustion(dt);
@@ -255,16 +259,16 @@ impl World {
         self.timings.fire_ms = ms(t);
 
         let t = Instant::now();
-        self.tree_dynamics(dt);
+        self.rod_dynamics(dt);
         self.skin_and_char();
         self.timings.tree_ms = ms(t);
-        self.debug_check("mesh");
+        self.debug_check("skin_and_char");
 
         self.time += dt as f64;
         self.frame += 1;
     }
 
-    /// Stage 2 for every tree.
+    /// Stage `combustion` (TC) for every tree.
     fn combustion(&mut self, dt: f32) {
         let t_amb = self.sim.ambient_temperature;
         if let Some(rad) = &mut self.radiation {
@@ -284,29 +288,30 @@ impl World {
             }
         }
         for tree in &mut self.trees {
-            tree.combust(&self.fluid, t_amb, dt);
+            tree.combustion(&self.fluid, t_amb, dt);
         }
     }
 
-    /// Stage 3: splat sources, then step the fluid (emitters are applied inside).
+    /// Stage `fire` (TF): splat sources, then step the fluid (emitters are applied inside).
     fn fire(&mut self, dt: f32) {
         for tree in &self.trees {
-            tree.release(&mut self.fluid, dt);
+            tree.fire(&mut self.fluid, dt);
         }
         self.fluid.step(dt);
     }
 
-    /// Stage 4: rods of every tree, pushed by the fire's air. The trees are
+    /// Stage `rod_dynamics` (part of TT): rods of every tree, pushed by the fire's air. The trees are
     /// independent here (each reads the air, writes only its own state), so they run
     /// side by side: a small tree's solve alone cannot keep every core busy.
-    fn tree_dynamics(&mut self, dt: f32) {
+    fn rod_dynamics(&mut self, dt: f32) {
         let (fluid, gravity) = (&self.fluid, self.sim.gravity);
         self.trees.par_iter_mut().for_each(|tree| tree.rod_dynamics(fluid, gravity, dt));
     }
 
-    /// Stage 5: mesh follows the rods and the burnt state (trees side by side).
+    /// Stage `skin_and_char` (the rest of TT): the mesh follows the rods and the
+    /// burnt state (trees side by side).
     fn skin_and_char(&mut self) {
-        self.trees.par_iter_mut().for_each(|tree| tree.deform());
+        self.trees.par_iter_mut().for_each(|tree| tree.skin_and_char());
     }
 
     /// The metrics row of the current frame.
