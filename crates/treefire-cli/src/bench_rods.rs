@@ -27,7 +27,7 @@ pub struct BenchRodsArgs {
     pub preset: String,
     /// `RodState::refactor_angle` (rad): while calm, the factorisation is kept until an
     /// element turned this much. 0 refactorises every frame (the worst case).
-    #[arg(long, default_value_t = treefire::rod::solver::REFACTOR_ANGLE)]
+    #[arg(long, default_value_t = treefire::rod::REFACTOR_ANGLE)]
     pub refactor_angle: f32,
     /// Print JSON: one `{"threads", "rows": [{"particles", "frame_ms"}]}` object per thread count, one per line.
     #[arg(long)]

@@ -8,7 +8,7 @@ use treefire::export::write_atomic;
 use treefire::model::TreeModel;
 use treefire::params::Params;
 use treefire::tree::generate::{generate, GeneratorSpec, Preset};
-use treefire::tree::import::json::to_json_string;
+use treefire::tree::to_json_string;
 use treefire::tree::{load_with, LoadOptions, TreeFormat, Units};
 
 #[derive(Subcommand)]

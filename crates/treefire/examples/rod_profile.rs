@@ -12,7 +12,7 @@ use treefire::tree::generate::{generate, GeneratorSpec, Preset};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let args: Vec<usize> = argv.iter().take(3).map(|a| a.parse()).collect::<Result<_, _>>()?;
-    let angle: f32 = argv.get(3).map(|a| a.parse()).transpose()?.unwrap_or(treefire::rod::solver::REFACTOR_ANGLE);
+    let angle: f32 = argv.get(3).map(|a| a.parse()).transpose()?.unwrap_or(treefire::rod::REFACTOR_ANGLE);
     let particles = args.first().copied().unwrap_or(23000);
     let frames = args.get(1).copied().unwrap_or(7);
     let threads = args.get(2).copied().unwrap_or(1);

@@ -10,9 +10,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use serde_json::json;
-use treefire::export::vertex_values::vertex_means;
-use treefire::export::{ExportSet, Exporter};
-use treefire::mesh::char_deformation::VertexTriangles;
+use treefire::export::{vertex_means, ExportSet, Exporter};
+use treefire::mesh::VertexTriangles;
 use treefire::scene::Scene;
 use treefire::world::World;
 

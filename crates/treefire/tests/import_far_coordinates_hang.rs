@@ -13,8 +13,8 @@ use std::time::{Duration, Instant};
 
 use treefire::model::TreeModel;
 use treefire::params::Params;
-use treefire::tree::graph::{MAX_COORDINATE, MAX_RADIUS};
 use treefire::tree::{load, GraphError, RawTree, TreeGraph, TreeNode};
+use treefire::tree::{MAX_COORDINATE, MAX_RADIUS};
 
 fn data(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz").join(name)

@@ -8,7 +8,8 @@ use std::path::Path;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use treefire::glam::Vec3;
-use treefire::tree::import::{json, parse_as, ImportError, TreeFormat};
+use treefire::tree::import::{parse_as, ImportError, TreeFormat};
+use treefire::tree::to_json_string;
 use treefire::tree::{LoadedTree, RawTree, TreeGraph, TreeNode};
 
 fn load(text: &str) -> Result<LoadedTree, ImportError> {
@@ -82,7 +83,7 @@ fn round_trip_write_parse_is_identical() {
     }];
     let raw = RawTree { nodes, parents: vec![None, Some(0), Some(1), Some(1)], leaves };
     let g = TreeGraph::from_parents(raw).unwrap().graph;
-    let text = json::to_json_string(&g);
+    let text = to_json_string(&g);
     let back = load(&text).unwrap().graph;
     assert_eq!(back.nodes(), g.nodes());
     assert_eq!(back.leaves(), g.leaves());

@@ -8,7 +8,7 @@ use std::path::Path;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use treefire::glam::Vec3;
-use treefire::tree::import::{obj, parse_as, ImportError, TreeFormat};
+use treefire::tree::import::{parse_as, ImportError, TreeFormat, OBJ_TIP_RADIUS};
 use treefire::tree::{LoadedTree, TreeGraph};
 
 fn load(text: &str) -> Result<LoadedTree, ImportError> {
@@ -37,7 +37,7 @@ fn sample_file_welds_separately_exported_polylines() {
     let side = find(g, Vec3::new(0.5, 1.5, 0.0));
     assert_eq!(g.node(mid).radius, 0.05);
     assert_eq!(g.parent(side), Some(mid), "the branch connects through the welded vertex");
-    assert!((g.node(side).radius - obj::TIP_RADIUS as f32).abs() < 1e-7, "missing radius → tip radius");
+    assert!((g.node(side).radius - OBJ_TIP_RADIUS as f32).abs() < 1e-7, "missing radius → tip radius");
     assert!(t.warnings.iter().any(|w| w.contains("welded 1")), "{:?}", t.warnings);
     assert!(t.warnings.iter().any(|w| w.contains("pipe model")), "{:?}", t.warnings);
 }

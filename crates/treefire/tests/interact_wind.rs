@@ -7,7 +7,7 @@ mod interact_support;
 use interact_support::{run, stick_world};
 use treefire::fluid::Emitter;
 use treefire::glam::Vec3;
-use treefire::interact::wind::drag_on_ground;
+use treefire::interact::drag_on_ground;
 use treefire::interact::{Ray, UserWind, WIND_GAIN};
 
 /// Tip displacement from its position after settling, m.

@@ -367,7 +367,7 @@ fn sway(case: &Case) -> (f32, f32, usize) {
     let gravity = treefire::glam::Vec3::new(0.0, -scene.simulation.gravity, 0.0);
     let mut drag = vec![treefire::glam::Vec3::ZERO; tree.rods.element_count()];
     for _ in 0..(4.0 / dt) as usize {
-        treefire::coupling::drag::apply_drag_with(
+        treefire::coupling::apply_drag_with(
             &mut tree.rods,
             |_| treefire::glam::Vec3::new(10.0, 0.0, 0.0),
             p.air_density,

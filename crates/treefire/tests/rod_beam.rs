@@ -5,7 +5,7 @@
 
 use treefire::glam::{Quat, Vec3};
 use treefire::params::RodParams;
-use treefire::rod::{stiffness, RodState};
+use treefire::rod::{area, second_moment, RodState};
 
 mod rod_support;
 
@@ -24,8 +24,8 @@ fn cantilever_sag_matches_beam_theory() {
             s.step(dt(), g());
         }
         let sag = -s.x[tip].y;
-        let ei = params.young_modulus * stiffness::second_moment(r);
-        let w = RHO * stiffness::area(r) * 9.81;
+        let ei = params.young_modulus * second_moment(r);
+        let w = RHO * area(r) * 9.81;
         let theory = w * len.powi(4) / (8.0 * ei);
         let err = (sag - theory).abs() / theory;
         println!("L={len} r={r}: sag {sag:.5} m, theory {theory:.5} m, error {:.2} %", 100.0 * err);
@@ -39,8 +39,8 @@ fn cantilever_first_frequency_matches_beam_theory() {
         let params = RodParams { damping: 0.0, ..RodParams::default() };
         let mut s = rod(len, r, 20, Vec3::X, &params);
         let tip = s.particle_count() - 1;
-        let ei = params.young_modulus * stiffness::second_moment(r);
-        let rho_a = RHO * stiffness::area(r);
+        let ei = params.young_modulus * second_moment(r);
+        let rho_a = RHO * area(r);
         let theory = 1.875f32.powi(2) / std::f32::consts::TAU * (ei / (rho_a * len.powi(4))).sqrt();
         let steps = (6.0 / dt()) as usize;
         let ys: Vec<f32> = (0..steps)

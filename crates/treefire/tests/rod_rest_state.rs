@@ -5,7 +5,7 @@ mod mesh_support;
 
 use mesh_support::{arc, random_tree, straight, y_tree};
 use treefire::glam::Vec3;
-use treefire::rod::frame::{d3, director};
+use treefire::rod::{d3, director};
 
 /// Angle between two vectors, accurate near 0 (unlike acos).
 fn angle(a: Vec3, b: Vec3) -> f32 {
@@ -93,7 +93,7 @@ fn rod_rest_mass_is_density_times_the_cones_with_side_branches_at_their_own_radi
     for g in [random_tree(5_000, 11), y_tree(), straight(10, 1.0, 0.05, 0.05)] {
         let rest = RodRestState::from_tree(&g, RHO);
         // Truncated cones, a side branch's first one from min(r_parent, r_child).
-        let chains = treefire::mesh::chains::Chains::build(&g);
+        let chains = treefire::mesh::Chains::build(&g);
         let mut expected = 0.0f64;
         for b in 1..g.len() {
             let a = g.parent(b).unwrap();

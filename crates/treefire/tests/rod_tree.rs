@@ -1,7 +1,7 @@
 //! Trees on the XPBD rods: shape under gravity, settling, wind, breaking and
 //! pulling, and a long run with everything on ([P17] §6.3.2).
 
-use treefire::coupling::drag::apply_drag;
+use treefire::coupling::apply_drag;
 use treefire::glam::Vec3;
 use treefire::params::{CombustionParams, RodParams, SimulationParams};
 use treefire::rod::{RodRestState, RodState};

@@ -7,10 +7,9 @@
 
 use std::path::Path;
 
-use treefire::coupling::burnt_mechanics::BurntMechanics;
-use treefire::coupling::skin::skin_point;
+use treefire::coupling::{skin_point, BurntMechanics};
 use treefire::glam::Vec3;
-use treefire::mesh::char_deformation::{char_offsets, deform, VertexTriangles};
+use treefire::mesh::{char_offsets, deform, VertexTriangles};
 use treefire::scene::Scene;
 use treefire::world::World;
 

@@ -9,7 +9,7 @@
 
 use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Response, Stroke};
 use treefire::glam::Vec3;
-use treefire::interact::wind::drag_on_ground;
+use treefire::interact::drag_on_ground;
 use treefire::interact::{ignite, pick, Drag, Ray, UserWind, DRAG_STIFFNESS, IGNITE_SECONDS};
 use treefire::world::World;
 

@@ -12,9 +12,9 @@
 //! The world is rebuilt from the scene (deterministic), then overwritten.
 //! There is no random-number state: the generator draws only at build time.
 
-pub mod format;
-pub mod state;
-pub mod visit;
+pub(crate) mod format;
+pub(crate) mod state;
+pub(crate) mod visit;
 
 use std::path::{Path, PathBuf};
 

@@ -22,6 +22,7 @@
 // temperature whatever the grid air does, so without this factor a gust
 // only fans the fire.
 
+#[cfg(test)]
 /// Fraction of an element's flame that survives a local air speed `speed`
 /// (m/s) for the blow-off speed `u_blow_off` (m/s): 1 at or below
 /// `u_blow_off / 2`, linear to 0 at `u_blow_off`, 0 above. A non-positive

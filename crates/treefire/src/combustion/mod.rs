@@ -11,16 +11,16 @@
 //! - [`surface`]: the SoA state of a tree's surface elements and the per-frame kernel;
 //! - [`leaves`]: the same for leaves (no char insulation, no diffusion).
 
-pub mod blow_off;
-pub mod element;
-pub mod flame_contact;
-pub mod heat_transfer;
-pub mod leaves;
-pub mod moisture;
-pub mod pyrolysis;
-pub mod radiation;
-pub mod sources;
-pub mod surface;
+pub(crate) mod blow_off;
+pub(crate) mod element;
+pub(crate) mod flame_contact;
+pub(crate) mod heat_transfer;
+pub(crate) mod leaves;
+pub(crate) mod moisture;
+pub(crate) mod pyrolysis;
+pub(crate) mod radiation;
+pub(crate) mod sources;
+pub(crate) mod surface;
 
 pub use leaves::LeafState;
 pub use surface::{SurfaceSources, SurfaceState};

@@ -120,6 +120,7 @@ impl FlameSources {
         }
     }
 
+    #[cfg(test)]
     /// Total flame power binned, W.
     pub fn total_power(&self) -> f32 {
         self.list.iter().map(|s| s.1).sum()

@@ -9,9 +9,13 @@
 //! - [`skin`]: mesh, surface-element centres and leaves follow the rods
 //!   ([`skin_runs`]: items bound alike, skinned together).
 
-pub mod air;
-pub mod burnt_mechanics;
-pub mod drag;
-pub mod skin;
-pub mod skin_runs;
-pub mod sources;
+pub(crate) mod air;
+pub(crate) mod burnt_mechanics;
+pub(crate) mod drag;
+pub(crate) mod skin;
+pub(crate) mod skin_runs;
+pub(crate) mod sources;
+
+pub use burnt_mechanics::BurntMechanics;
+pub use drag::{apply_drag, apply_drag_with, cylinder_drag};
+pub use skin::skin_point;

@@ -59,16 +59,6 @@ impl SkinRuns {
         runs
     }
 
-    /// Number of runs.
-    pub fn len(&self) -> usize {
-        self.element.len()
-    }
-
-    /// True when there are no runs.
-    pub fn is_empty(&self) -> bool {
-        self.element.is_empty()
-    }
-
     /// Number of items covered.
     pub fn item_count(&self) -> usize {
         self.start.last().map_or(0, |&n| n as usize)
@@ -109,7 +99,7 @@ mod tests {
         let element = [0u32, 0, 0, 1, 1, 2, 2, 2, 2, 0];
         let weight = |i: usize| [if i == 2 { 0.5 } else { 1.0 }, 0.0];
         let runs = SkinRuns::new(element.len(), |i| element[i], |i| [element[i], element[i] + 1], weight);
-        assert_eq!(runs.len(), 5); // [0, 1], [2] (other weight), [3, 4], [5..=8], [9]
+        assert_eq!(runs.element.len(), 5); // [0, 1], [2] (other weight), [3, 4], [5..=8], [9]
         for grain in [1, 2, 3, 4, 100] {
             let mut out = vec![Vec3::splat(-1.0); element.len()];
             runs.for_each_piece(&mut out, grain, |run, first, part| {

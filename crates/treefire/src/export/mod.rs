@@ -9,16 +9,18 @@
 //! - [`vertex_values`]: per-vertex means of per-triangle state;
 //! - [`exporter`]: which exports a run writes, and the per-step writer.
 
-pub mod atomic;
-pub mod exporter;
-pub mod grids;
-pub mod npy;
-pub mod ply;
-pub mod slice_png;
-pub mod state;
-pub mod usd;
+pub(crate) mod atomic;
+pub(crate) mod exporter;
+pub(crate) mod grids;
+pub(crate) mod npy;
+pub(crate) mod ply;
+pub(crate) mod slice_png;
+pub(crate) mod state;
+pub(crate) mod usd;
 pub mod vdb;
-pub mod vertex_values;
+pub(crate) mod vertex_values;
 
 pub use atomic::{write_atomic, write_atomic_with, WriteError};
+pub use exporter::EXPORT_NAMES;
 pub use exporter::{ExportSet, Exporter, UnknownExport};
+pub use vertex_values::vertex_means;

@@ -15,14 +15,15 @@
 //! Tools change the [`World`](crate::world::World) between steps (emitters of
 //! the fluid, the grab of a tree's rods); `World::step` applies them.
 
-pub mod drag;
-pub mod ignite;
-pub mod pick;
-pub mod wind;
+pub(crate) mod drag;
+pub(crate) mod ignite;
+pub(crate) mod pick;
+pub(crate) mod wind;
 
 pub use drag::{Drag, DRAG_STIFFNESS};
 pub use ignite::{ignite, IGNITE_SECONDS};
 pub use pick::{pick, ray_capsule, Hit};
+pub use wind::drag_on_ground;
 pub use wind::{UserWind, WIND_GAIN, WIND_MAX_SPEED};
 
 use glam::Vec3;

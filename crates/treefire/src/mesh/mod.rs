@@ -8,18 +8,19 @@
 //!    finite-volume Laplacian weights on it ([`laplacian`]);
 //! 5. linear-blend-skinning data per vertex and leaf attachments ([`skinning`]).
 
-pub mod adjacency;
-pub mod chains;
-pub mod char_deformation;
-pub mod laplacian;
-pub mod skinning;
-pub mod surface_elements;
-pub mod tessellate;
+pub(crate) mod adjacency;
+pub(crate) mod chains;
+pub(crate) mod char_deformation;
+pub(crate) mod laplacian;
+pub(crate) mod skinning;
+pub(crate) mod surface_elements;
+pub(crate) mod tessellate;
 
 use glam::Vec3;
 
 pub use adjacency::Adjacency;
 pub use chains::{Chains, NO_CHAIN};
+pub use char_deformation::{char_offsets, deform, SunkPositions, VertexTriangles};
 pub use laplacian::Laplacian;
 pub use skinning::{LeafAttachments, Skinning};
 pub use surface_elements::{ElementKind, SurfaceElements};

@@ -26,6 +26,7 @@ pub fn bend_twist_violation(q_p: Quat, q_c: Quat, rest_darboux: Vec3) -> Vec3 {
     omega - rest_darboux
 }
 
+#[cfg(test)]
 /// One XPBD projection of the bend–twist constraint ([KS16] Eq. 40).
 ///
 /// - `q_p`, `q_c`: parent and child orientations; `w_p`, `w_c`: their quaternion

@@ -3,8 +3,6 @@
 
 /// A 6×6 matrix, row-major.
 pub type M6 = [[f64; 6]; 6];
-/// A 6-vector.
-pub type V6 = [f64; 6];
 
 /// The zero matrix.
 pub const ZERO6: M6 = [[0.0; 6]; 6];
@@ -18,12 +16,6 @@ pub type V6f = [f32; 6];
 #[inline]
 pub fn to32(a: &M6) -> M6f {
     a.map(|r| r.map(|v| v as f32))
-}
-
-/// f32 storage → f64.
-#[inline]
-pub fn to64(a: &M6f) -> M6 {
-    a.map(|r| r.map(|v| v as f64))
 }
 
 /// A symmetric 6×6 matrix in f32, upper triangle packed row by row (21 values
@@ -80,46 +72,6 @@ pub fn mul_vf(a: &M6f, x: &V6f) -> V6f {
     for i in 0..6 {
         for j in 0..6 {
             y[i] += a[i][j] * x[j];
-        }
-    }
-    y
-}
-
-/// y = A·x with A stored in f32, accumulated in f64.
-#[inline(always)]
-pub fn mul_v32(a: &M6f, x: &V6) -> V6 {
-    let mut y = [0.0; 6];
-    for i in 0..6 {
-        let mut s = 0.0;
-        for j in 0..6 {
-            s += a[i][j] as f64 * x[j];
-        }
-        y[i] = s;
-    }
-    y
-}
-
-/// y = A·x.
-#[inline(always)]
-pub fn mul_v(a: &M6, x: &V6) -> V6 {
-    let mut y = [0.0; 6];
-    for i in 0..6 {
-        let mut s = 0.0;
-        for j in 0..6 {
-            s += a[i][j] * x[j];
-        }
-        y[i] = s;
-    }
-    y
-}
-
-/// y = Aᵀ·x.
-#[inline]
-pub fn mul_tv(a: &M6, x: &V6) -> V6 {
-    let mut y = [0.0; 6];
-    for (j, row) in a.iter().enumerate() {
-        for i in 0..6 {
-            y[i] += row[i] * x[j];
         }
     }
     y
@@ -183,36 +135,6 @@ pub fn from_blocks4(a: glam::DMat3, b: glam::DMat3, c: glam::DMat3, d: glam::DMa
     add_block(&mut m, 1, 0, c);
     add_block(&mut m, 1, 1, d);
     m
-}
-
-/// A·S·Aᵀ for symmetric S (result symmetric).
-#[inline]
-pub fn sandwich(a: &M6, s: &M6) -> M6 {
-    let as_ = mul(a, s);
-    let mut c = ZERO6;
-    for i in 0..6 {
-        for j in i..6 {
-            let mut v = 0.0;
-            for k in 0..6 {
-                v += as_[i][k] * a[j][k];
-            }
-            c[i][j] = v;
-            c[j][i] = v;
-        }
-    }
-    c
-}
-
-/// Aᵀ·S·A for symmetric S.
-#[inline]
-pub fn sandwich_t(a: &M6, s: &M6) -> M6 {
-    let mut at = ZERO6;
-    for i in 0..6 {
-        for j in 0..6 {
-            at[i][j] = a[j][i];
-        }
-    }
-    sandwich(&at, s)
 }
 
 /// Inverse of a symmetric positive definite matrix; `None` if not SPD.

@@ -8,17 +8,20 @@
 //! - [`collision`], [`grab`]: ground, branch contacts, the user's pull.
 //! - [`breaking`]: strain per particle and [P17] Eq. 15.
 
-pub mod bend_twist;
-pub mod block6;
-pub mod breaking;
-pub mod collision;
-pub mod direct;
-pub mod frame;
-pub mod grab;
-pub mod rest_state;
-pub mod solver;
-pub mod stiffness;
-pub mod stretch_shear;
+pub(crate) mod bend_twist;
+pub(crate) mod block6;
+pub(crate) mod breaking;
+pub(crate) mod collision;
+pub(crate) mod direct;
+pub(crate) mod frame;
+pub(crate) mod grab;
+pub(crate) mod rest_state;
+pub(crate) mod solver;
+pub(crate) mod stiffness;
+pub(crate) mod stretch_shear;
 
+pub use frame::{d3, director};
 pub use rest_state::{RodRestState, NO_ELEMENT};
 pub use solver::RodState;
+pub use solver::REFACTOR_ANGLE;
+pub use stiffness::{area, second_moment};

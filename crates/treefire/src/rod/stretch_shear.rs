@@ -9,6 +9,7 @@
 
 use glam::{Quat, Vec3};
 
+#[cfg(test)]
 /// Result of one stretch–shear projection: position corrections of both
 /// particles and the (unnormalised) quaternion correction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +31,7 @@ pub fn stretch_shear_violation(x_a: Vec3, x_b: Vec3, q: Quat, l: f32) -> Vec3 {
     (x_b - x_a) / l - q * Vec3::Z
 }
 
+#[cfg(test)]
 /// One XPBD projection of the stretch–shear constraint ([KS16] Eq. 37).
 ///
 /// - `x_a`, `x_b`: particle positions, m; `w_a`, `w_b`: their inverse masses, kg⁻¹;

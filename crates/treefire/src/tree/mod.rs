@@ -7,8 +7,10 @@
 //! - [`generate`]: deterministic presets `fir`, `deciduous`, `bush`, `stick`.
 
 pub mod generate;
-pub mod graph;
+pub(crate) mod graph;
 pub mod import;
 
 pub use graph::{BuiltTree, GraphError, Leaf, RawTree, TreeGraph, TreeNode};
+pub use graph::{MAX_COORDINATE, MAX_RADIUS};
+pub use import::json::to_json_string;
 pub use import::{load, load_as, load_with, ImportError, LoadOptions, LoadedTree, TreeFormat, Units};

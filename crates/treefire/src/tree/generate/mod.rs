@@ -23,16 +23,16 @@ use serde::{Deserialize, Serialize};
 
 use super::graph::{GraphError, RawTree, TreeGraph, TreeNode};
 
-pub mod clearance;
-pub mod fir;
-pub mod growth;
-pub mod leaves;
-pub mod pipe_model;
-pub mod presets;
-pub mod resample;
-pub mod rng;
-pub mod skeleton;
-pub mod stick;
+pub(crate) mod clearance;
+pub(crate) mod fir;
+pub(crate) mod growth;
+pub(crate) mod leaves;
+pub(crate) mod pipe_model;
+pub(crate) mod presets;
+pub(crate) mod resample;
+pub(crate) mod rng;
+pub(crate) mod skeleton;
+pub(crate) mod stick;
 
 pub use pipe_model::PIPE_EXPONENT;
 pub use presets::{ParsePresetError, Preset, PresetDefaults};

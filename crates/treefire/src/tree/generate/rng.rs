@@ -56,11 +56,6 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 
-    /// `x · (1 ± spread)`, uniform.
-    pub fn jitter(&mut self, x: f32, spread: f32) -> f32 {
-        x * self.range(1.0 - spread, 1.0 + spread)
-    }
-
     /// Uniform integer in [lo, hi] (inclusive).
     pub fn int(&mut self, lo: u32, hi: u32) -> u32 {
         debug_assert!(lo <= hi);

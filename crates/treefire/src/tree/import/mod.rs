@@ -6,10 +6,12 @@ use std::path::{Path, PathBuf};
 
 use super::graph::{GraphError, RawTree, TreeGraph};
 
-pub mod json;
-pub mod mtg;
-pub mod obj;
-pub mod treeqsm;
+pub(crate) mod json;
+pub(crate) mod mtg;
+pub(crate) mod obj;
+pub(crate) mod treeqsm;
+
+pub use obj::TIP_RADIUS as OBJ_TIP_RADIUS;
 
 /// Largest tree file we read, bytes (guards against reading a disk image by mistake).
 pub const MAX_FILE_BYTES: u64 = 1 << 30;

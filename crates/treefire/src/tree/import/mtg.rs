@@ -39,11 +39,6 @@ struct Entity {
     line: usize,
 }
 
-/// Parses an MTG file. Errors name the file and line.
-pub fn parse(path: &Path, text: &str) -> Result<LoadedTree, ImportError> {
-    parse_with(path, text, &Units::default())
-}
-
 /// Metres per unit of a `# units:`-style comment value.
 fn unit_of(path: &Path, line: usize, v: &str) -> Result<(f64, String), ImportError> {
     let v = v.trim();
