@@ -1,7 +1,8 @@
 //! Graceful stop of `treefire run` on SIGINT (Ctrl-C) and SIGTERM: the signal
-//! only sets a flag; the run loop checks it between frames, writes what it has
-//! (metrics.csv, summary.json marked `"interrupted": true`) and exits with
-//! 128 + the signal number (130, 143). SIGXFSZ (file size limit reached) is
+//! only sets a flag; the run driver (`treefire::run`) asks for it between
+//! frames, writes what it has (metrics.csv, summary.json marked
+//! `"interrupted": true`) and the process exits with 128 + the signal number
+//! (130, 143). SIGXFSZ (file size limit reached) is
 //! caught too, so a write past the limit fails with an error instead of
 //! killing the process before it can say what happened.
 
@@ -81,41 +82,4 @@ impl StopFlags {
             None
         }
     }
-}
-
-/// Writes what an interrupted run has: metrics.csv and trees.csv with a last
-/// row at the frame it stopped (if not written yet), summary.json with `"interrupted"`,
-/// the signal and the frames done; then returns [`Interrupted`].
-pub fn finish_interrupted(
-    out: &std::path::Path,
-    (rows, tree_rows): (&mut Vec<treefire::metrics::MetricsRow>, &mut Vec<treefire::metrics::TreeRow>),
-    world: &treefire::world::World,
-    summary: &treefire::metrics::Summary,
-    signal: StopSignal,
-    frames_done: u64,
-    frames: u64,
-) -> Result<()> {
-    use treefire::export::write_atomic;
-    use treefire::metrics::METRICS_HEADER;
-    let last = world.metrics();
-    if rows.last().is_none_or(|r| r.time_s < last.time_s) {
-        rows.push(last);
-        treefire::metrics::push_tree_rows(world, tree_rows);
-    }
-    let mut csv = format!("{METRICS_HEADER}\n");
-    for r in rows.iter() {
-        csv.push_str(&r.to_csv());
-        csv.push('\n');
-    }
-    write_atomic(&out.join("metrics.csv"), csv.as_bytes())?;
-    write_atomic(&out.join("trees.csv"), crate::run_trees::trees_csv(tree_rows).as_bytes())?;
-    let mut json = serde_json::to_value(summary)?;
-    if let Some(obj) = json.as_object_mut() {
-        obj.insert("interrupted".into(), true.into());
-        obj.insert("signal".into(), signal.name().into());
-        obj.insert("frames_done".into(), frames_done.into());
-        obj.insert("frames_planned".into(), frames.into());
-    }
-    write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
-    Err(Interrupted { signal, frames_done, frames, out: out.display().to_string() }.into())
 }

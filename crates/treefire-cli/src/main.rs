@@ -6,22 +6,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod bench_fire;
-mod bench_rods;
-mod bench_table1;
-mod blowup;
+mod cmd;
 mod fault;
 mod interrupt;
 mod plot;
 mod progress;
-mod render_cmd;
-mod run_checkpoint;
-mod run_cmd;
-mod run_plots;
-mod run_trees;
-mod sweep_cmd;
-mod tree_cmd;
-mod validate_cmd;
 mod view;
 
 /// Interactive wood combustion for botanical tree models (Pirk et al. 2017).
@@ -35,37 +24,20 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate a scene headless and write metrics.csv, summary.json and scene.toml.
-    Run(run_cmd::RunArgs),
+    Run(cmd::run::RunArgs),
     /// Run every combination of scene values (--set KEY=V1,V2,…) and combine the summaries into one CSV.
-    Sweep(sweep_cmd::SweepArgs),
+    Sweep(cmd::sweep::SweepArgs),
     /// The interactive viewer: orbit, ignite, drag, wind, Table 2 sliders, timings.
     View(view::ViewArgs),
     /// Render a scene headless to PNG frames (and an MP4 when ffmpeg is on the PATH).
-    Render(render_cmd::RenderArgs),
+    Render(cmd::render::RenderArgs),
     /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
-    Validate(validate_cmd::ValidateArgs),
+    Validate(cmd::validate::ValidateArgs),
     /// Inspect, generate and convert tree files.
     #[command(subcommand)]
-    Tree(tree_cmd::TreeCommand),
+    Tree(cmd::tree::TreeCommand),
     /// Measure performance: with no subcommand, the scenes of [P17] Table 1 (TF, TT, TC per frame).
-    Bench(BenchArgs),
-}
-
-#[derive(clap::Args)]
-#[command(args_conflicts_with_subcommands = true)]
-struct BenchArgs {
-    #[command(subcommand)]
-    command: Option<BenchCommand>,
-    #[command(flatten)]
-    table: bench_table1::BenchTableArgs,
-}
-
-#[derive(Subcommand)]
-enum BenchCommand {
-    /// The fire solver alone: ms per step by stage at 64³ velocity + 128³ scalars.
-    Fire(bench_fire::BenchFireArgs),
-    /// Rod solver: ms per 30 ms frame at 1k, 9k and 23k particles, one and two threads.
-    Rods(bench_rods::BenchRodsArgs),
+    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -87,15 +59,13 @@ fn main() -> ExitCode {
         private_runtime_dir();
     }
     let result = match cli.command {
-        Command::Run(a) => run_cmd::run(&a),
-        Command::Sweep(a) => sweep_cmd::run(&a),
+        Command::Run(a) => cmd::run::run(&a),
+        Command::Sweep(a) => cmd::sweep::run(&a),
         Command::View(a) => view::run(&a),
-        Command::Render(a) => render_cmd::run(&a),
-        Command::Validate(a) => validate_cmd::run(&a),
-        Command::Tree(t) => tree_cmd::run(t),
-        Command::Bench(BenchArgs { command: Some(BenchCommand::Fire(a)), .. }) => bench_fire::run(&a),
-        Command::Bench(BenchArgs { command: Some(BenchCommand::Rods(a)), .. }) => bench_rods::run(&a),
-        Command::Bench(BenchArgs { command: None, table }) => bench_table1::run(&table),
+        Command::Render(a) => cmd::render::run(&a),
+        Command::Validate(a) => cmd::validate::run(&a),
+        Command::Tree(t) => cmd::tree::run(t),
+        Command::Bench(a) => cmd::bench::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

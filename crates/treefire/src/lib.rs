@@ -26,6 +26,7 @@ pub mod metrics;
 pub mod model;
 pub mod params;
 pub mod rod;
+pub mod run;
 pub mod scene;
 pub mod scene_checks;
 pub mod scene_override;

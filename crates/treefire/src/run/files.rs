@@ -1,22 +1,33 @@
-//! `trees.csv` of `treefire run`: one row per tree per output step
-//! ([`treefire::metrics::TreeRow`]), and the per-tree part of `summary.json`.
+//! The text files of a run: `metrics.csv`, `trees.csv`, and the output folder.
 
 use std::path::Path;
 
-use treefire::metrics::{MetricsRow, TreeRow, TREES_HEADER};
-use treefire::scene::Scene;
+use crate::metrics::{MetricsRow, TreeRow, METRICS_HEADER, TREES_HEADER};
+use crate::scene::Scene;
+
+use super::RunError;
+
+/// `metrics.csv` text of `rows`.
+pub fn metrics_csv(rows: &[MetricsRow]) -> String {
+    let mut csv = format!("{METRICS_HEADER}\n");
+    for r in rows {
+        csv.push_str(&r.to_csv());
+        csv.push('\n');
+    }
+    csv
+}
 
 /// `trees.csv` text of `rows`.
 pub fn trees_csv(rows: &[TreeRow]) -> String {
     let mut csv = format!("{TREES_HEADER}\n");
     for r in rows {
-        push_row(&mut csv, r);
+        push_tree_row(&mut csv, r);
     }
     csv
 }
 
-/// Appends one row and its newline.
-pub fn push_row(csv: &mut String, r: &TreeRow) {
+/// Appends one `trees.csv` row and its newline.
+pub(crate) fn push_tree_row(csv: &mut String, r: &TreeRow) {
     csv.push_str(&r.to_csv());
     csv.push('\n');
 }
@@ -51,4 +62,14 @@ pub fn resumed_tree_rows(dir: &Path, rows: &[MetricsRow]) -> Vec<TreeRow> {
             Some(r)
         })
         .collect()
+}
+
+/// Creates the output folder and checks it is writable before any work.
+pub fn prepare_out_dir(dir: &Path) -> Result<(), RunError> {
+    let err = |what| move |source| RunError::OutDir { path: dir.to_path_buf(), what, source };
+    std::fs::create_dir_all(dir).map_err(err("cannot create output folder"))?;
+    let probe = dir.join(".treefire-write-test");
+    std::fs::write(&probe, b"").map_err(err("output folder is not writable"))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
 }

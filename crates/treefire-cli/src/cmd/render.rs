@@ -53,7 +53,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     // The adapter first: without one, fail before simulating anything.
     let mut off = Offscreen::new(args.width, args.height)?;
-    crate::run_cmd::prepare_out_dir(&args.out)?;
+    treefire::run::prepare_out_dir(&args.out)?;
     let built = World::from_scene(&scene)?;
     for w in &built.warnings {
         eprintln!("warning: {w}");

@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, FromArgMatches};
+use clap::Args;
 use treefire::export::write_atomic;
 use treefire::scene_override::{load_with_overrides, Override};
 
@@ -213,12 +213,7 @@ fn case_json(axes: &[Axis], k: usize) -> String {
 
 /// `treefire run SCENE --out DIR --quiet` in this process.
 fn run_case(scene_file: &Path, dir: &Path) -> Result<()> {
-    let cmd = <crate::run_cmd::RunArgs as Args>::augment_args(clap::Command::new("run"));
-    let argv =
-        ["run".into(), scene_file.as_os_str().to_owned(), "--out".into(), dir.as_os_str().to_owned(), "-q".into()];
-    let m = cmd.try_get_matches_from(argv)?;
-    let run_args = crate::run_cmd::RunArgs::from_arg_matches(&m)?;
-    crate::run_cmd::run(&run_args)
+    crate::cmd::run::run(&crate::cmd::run::RunArgs::quiet(scene_file, dir))
 }
 
 /// Writes `DIR/sweep.csv` from every finished case folder (with `summary.json`
