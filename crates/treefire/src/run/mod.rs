@@ -98,7 +98,8 @@ impl RunOptions {
 pub trait Observer {
     /// A note made while building the world (importer repairs, …).
     fn warning(&mut self, _text: &str) {}
-    /// The world is built and `scene.toml` written: `frames` frames of `dt` s are planned.
+    /// The world is built and `scene.toml` written: `frames` frames of `dt` s
+    /// are planned (a resumed run's checkpoint is restored after this).
     fn started(&mut self, _world: &World, _frames: u64, _dt: f32) {}
     /// Right after the world stepped a frame, before the state is checked
     /// (tests inject faults here).
