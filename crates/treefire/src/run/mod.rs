@@ -60,8 +60,9 @@ pub use resume::Resume;
 use crate::checkpoint::{Checkpoint, CHECKPOINT_FILE};
 use crate::export::{write_atomic, ExportSet, Exporter};
 use crate::health::Blowup;
-use crate::metrics::DEFAULT_FLAME_THRESHOLD_W;
-use crate::metrics::{push_tree_rows, summarize, summarize_trees, MetricsRow, Summary, TreeRow};
+use crate::metrics::{
+    push_tree_rows, summarize, summarize_trees, MetricsRow, Summary, TreeRow, DEFAULT_FLAME_THRESHOLD_W,
+};
 use crate::scene::Scene;
 use crate::world::World;
 
