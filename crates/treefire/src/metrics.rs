@@ -7,7 +7,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::combustion::{LeafState, SurfaceState};
-use crate::world::World;
 
 /// Area-weighted sums over surface elements, combinable across trees.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -524,23 +523,5 @@ mod tree_tests {
         assert_eq!(TreeRow::from_csv(&r.to_csv()), Some(r));
         assert_eq!(r.to_csv().split(',').count(), TREES_HEADER.split(',').count());
         assert_eq!(TreeRow::from_csv("1,2,3"), None);
-    }
-}
-
-/// Appends one [`TreeRow`] per tree of `world` at its current time to `out`
-/// (called at output steps only, never inside the frame step). The per-tree
-/// values are the same sums [`World::metrics`] adds up, so the trees' heat
-/// release and masses sum to the world's.
-pub fn push_tree_rows(world: &World, out: &mut Vec<TreeRow>) {
-    for (i, t) in world.trees.iter().enumerate() {
-        let totals = SurfaceTotals::merge(SurfaceTotals::default(), SurfaceTotals::of(&t.surface));
-        out.push(TreeRow::from_totals(
-            world.time,
-            i,
-            &totals,
-            leaf_mass(&t.leaves),
-            t.mass_loss_rate(),
-            t.heat_release_rate(),
-        ));
     }
 }

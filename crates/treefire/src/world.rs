@@ -16,7 +16,7 @@ use crate::coupling;
 use crate::coupling::skin_runs::SkinRuns;
 use crate::fluid::FluidSolver;
 use crate::mesh::char_deformation::{SunkPositions, VertexTriangles};
-use crate::metrics::{self, MetricsRow, SurfaceTotals};
+use crate::metrics::{self, MetricsRow, SurfaceTotals, TreeRow};
 use crate::model::TreeModel;
 use crate::params::{CombustionParams, RodParams, SimulationParams};
 use crate::rod::RodState;
@@ -335,6 +335,24 @@ impl World {
             self.trees.iter().map(|t| t.rods.broken.len() as u64).sum(),
             [t.fire_ms, t.tree_ms, t.combustion_ms],
         )
+    }
+
+    /// Appends one [`TreeRow`] per tree at the current time to `out` (called at
+    /// output steps only, never inside the frame step). The per-tree values are
+    /// the same sums [`World::metrics`] adds up, so the trees' heat release and
+    /// masses sum to the world's.
+    pub fn push_tree_rows(&self, out: &mut Vec<TreeRow>) {
+        for (i, t) in self.trees.iter().enumerate() {
+            let totals = SurfaceTotals::merge(SurfaceTotals::default(), SurfaceTotals::of(&t.surface));
+            out.push(TreeRow::from_totals(
+                self.time,
+                i,
+                &totals,
+                metrics::leaf_mass(&t.leaves),
+                t.mass_loss_rate(),
+                t.heat_release_rate(),
+            ));
+        }
     }
 
     /// Hottest air cell, °C.

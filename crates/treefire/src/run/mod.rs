@@ -60,9 +60,7 @@ pub use resume::Resume;
 use crate::checkpoint::{Checkpoint, CHECKPOINT_FILE};
 use crate::export::{write_atomic, ExportSet, Exporter};
 use crate::health::Blowup;
-use crate::metrics::{
-    push_tree_rows, summarize, summarize_trees, MetricsRow, Summary, TreeRow, DEFAULT_FLAME_THRESHOLD_W,
-};
+use crate::metrics::{summarize, summarize_trees, MetricsRow, Summary, TreeRow, DEFAULT_FLAME_THRESHOLD_W};
 use crate::scene::Scene;
 use crate::world::World;
 
@@ -277,7 +275,7 @@ impl Run {
         let mut tree_rows = Vec::new();
         match &resume {
             Some(r) => tree_rows = resumed_tree_rows(&r.dir, &rows),
-            None => push_tree_rows(&world, &mut tree_rows),
+            None => world.push_tree_rows(&mut tree_rows),
         }
         let csv = metrics_csv(&rows);
         let tcsv = trees_csv(&tree_rows);
@@ -379,7 +377,7 @@ impl Run {
             self.csv.push('\n');
             self.rows.push(row);
             let first = self.tree_rows.len();
-            push_tree_rows(&self.world, &mut self.tree_rows);
+            self.world.push_tree_rows(&mut self.tree_rows);
             self.tree_rows[first..].iter().for_each(|r| files::push_tree_row(&mut self.tcsv, r));
             if let Some(exporter) = &mut self.exporter {
                 exporter.write_step(&self.world)?;
@@ -453,7 +451,7 @@ impl Run {
         let last = self.world.metrics();
         if self.rows.last().is_none_or(|r| r.time_s < last.time_s) {
             self.rows.push(last);
-            push_tree_rows(&self.world, &mut self.tree_rows);
+            self.world.push_tree_rows(&mut self.tree_rows);
         }
         write_atomic(&self.out.join("metrics.csv"), metrics_csv(&self.rows).as_bytes())?;
         write_atomic(&self.out.join("trees.csv"), trees_csv(&self.tree_rows).as_bytes())?;
