@@ -31,12 +31,12 @@ enum Command {
     View(view::ViewArgs),
     /// Render a scene headless to PNG frames (and an MP4 when ffmpeg is on the PATH).
     Render(cmd::render::RenderArgs),
-    /// Reproduce the evaluation of [P17] §8 and compare with the paper and the real measurements.
+    /// Reproduce the evaluation of [P17 §8] and compare with the paper and the real measurements.
     Validate(cmd::validate::ValidateArgs),
     /// Inspect, generate and convert tree files.
     #[command(subcommand)]
     Tree(cmd::tree::TreeCommand),
-    /// Measure performance: with no subcommand, the scenes of [P17] Table 1 (TF, TT, TC per frame).
+    /// Measure performance: with no subcommand, the scenes of [P17 Table 1] (TF, TT, TC per frame).
     Bench(cmd::bench::BenchArgs),
 }
 

@@ -1,9 +1,9 @@
-//! The ember glow of [P17] §7.0.3: a value "set … when the surface temperature
+//! The ember glow of [P17 §7.0.3]: a value "set … when the surface temperature
 //! reaches a threshold; it decays separately from the temperature to retain
 //! more control of the visualization". Kept per branch-mesh vertex in the
 //! renderer (the simulation does not need it).
 //!
-//! Departure from [P17] (a 0…1 glow set to 1 at a threshold): the glow here is
+//! Departure from \[P17\] (a 0…1 glow set to 1 at a threshold): the glow here is
 //! an *ember temperature*, °C: it follows the surface temperature up at once
 //! and, when the surface cools, decays exponentially towards ambient with its
 //! own time. The mesh shader radiates the hotter of the two through the
@@ -22,7 +22,7 @@ impl Default for GlowParams {
         // Hand-tuned stand-in for char oxidation, which the combustion model does not
         // simulate and which keeps real embers at 600–900 °C for minutes: with 30 s an
         // ember that burnt at 850 °C stays visibly red (> ~750 °C) for ~4 s after its
-        // flame moves on and fades out within ~10 s, as in [P17] Fig. 1.
+        // flame moves on and fades out within ~10 s, as in [P17 Fig. 1].
         GlowParams { decay_time: 30.0 }
     }
 }

@@ -1,4 +1,4 @@
-//! One frame of the renderer, top to bottom ([P17] §7.0.1–7.0.3):
+//! One frame of the renderer, top to bottom ([P17 §7.0.1–7.0.3]):
 //! 1. `update`: gather the branch mesh (skinned, char-deformed vertices; per-vertex
 //!    char, surface temperature and burnt fraction averaged from the surface
 //!    elements; the renderer's glow), the leaves and the sparks (advected by the

@@ -82,7 +82,7 @@ pub struct Renderer {
     time: f32,
     /// Lighting, applied at the next render.
     pub lighting: Lighting,
-    /// Ember glow settings ([P17] §7.0.3).
+    /// Ember glow settings ([P17 §7.0.3]).
     pub glow: GlowParams,
 }
 

@@ -25,7 +25,7 @@ pub const CHAR_BLACK_THICKNESS: f32 = 30.0e-6;
 const SPARK_RADIUS: f32 = 0.01;
 
 /// Per-frame CPU copies of everything drawn, plus the renderer-side state
-/// ([P17] §7.0.3 glow per vertex, leaf browning per leaf).
+/// ([P17 §7.0.3] glow per vertex, leaf browning per leaf).
 #[derive(Debug, Default)]
 pub struct SceneData {
     /// (vertices, triangles, leaves) per tree of the last layout.

@@ -1,4 +1,4 @@
-//! Sparks ([P17] §7.0.1: "we advect point sprites with the fire simulation to
+//! Sparks ([P17 §7.0.1]: "we advect point sprites with the fire simulation to
 //! mimic the effect of sparks"): CPU particles spawned where wood or leaves are
 //! flaming and inside active fire emitters, carried by the fluid velocity,
 //! cooling as they fly. Seeded, so a render is reproducible.
@@ -40,7 +40,7 @@ pub struct SparkParams {
 
 impl Default for SparkParams {
     fn default() -> Self {
-        // Hand-tuned for the look of [P17] Figs. 1 and 9: a few hundred sparks in flight.
+        // Hand-tuned for the look of [P17 Figs. 1 and 9]: a few hundred sparks in flight.
         SparkParams { attempts_per_s: 1200.0, min_temperature: 350.0, lifetime: 1.6, kick: 0.8, drag_time: 0.25 }
     }
 }

@@ -1,4 +1,4 @@
-//! Steps the scene of one `treefire bench` row (a [P17] Table 1 figure) for a
+//! Steps the scene of one `treefire bench` row (a [P17 Table 1] figure) for a
 //! fixed number of frames, untimed: a harness for instruction and cache-miss
 //! counts of TC (`valgrind --tool=callgrind
 //! --toggle-collect=treefire::world::BurningTree::combustion`).

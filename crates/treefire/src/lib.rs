@@ -1,11 +1,11 @@
 //! treefire: interactive wood combustion for botanical tree models.
 //!
 //! Implements Pirk et al. 2017, "Interactive Wood Combustion for Botanical Tree
-//! Models" ([P17]), with rods after Kugelstadt & Schömer 2016 ([KS16]).
+//! Models" (\[P17\]), with rods after Kugelstadt & Schömer 2016 (\[KS16\]).
 //! One frame, `World::step(dt)`, is four stages, each one named call with the
 //! same name at every level (`World`, `BurningTree`, `FrameTimings`):
 //! 1. `combustion` (TC): sample air temperature at every surface element and
-//!    leaf, update T_s, W, M, H, H_c, A ([P17] Eq. 4–12), collect s_T, s_S
+//!    leaf, update T_s, W, M, H, H_c, A ([P17 Eq. 4–12]), collect s_T, s_S
 //!    (Eq. 11, 13);
 //! 2. `fire` (TF): splat the sources, then the fluid step (emitters, advect,
 //!    forces, project, advect T and S, diffuse, cool);

@@ -119,7 +119,7 @@ pub struct MetricsRow {
     pub mean_moisture: f64,
     /// Rod elements broken so far.
     pub broken_elements: u64,
-    /// Fire stage time of the frame, ms ([P17] Table 1 TF).
+    /// Fire stage time of the frame, ms ([P17 Table 1] TF).
     pub tf_ms: f64,
     /// Tree-dynamics stage time, ms (TT).
     pub tt_ms: f64,

@@ -1,5 +1,5 @@
 //! A tree ready to simulate: its skeletal graph, the rod rest state built
-//! from it ([P17] §4) and its branch surface mesh ([P17] §6.1, §7.0.2).
+//! from it ([P17 §4]) and its branch surface mesh ([P17 §6.1], §7.0.2).
 
 use glam::Vec3;
 use serde::Serialize;

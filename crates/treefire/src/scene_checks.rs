@@ -10,7 +10,7 @@ use crate::scene::Scene;
 use crate::world::BurningTree;
 
 /// Largest Courant number C = u·dt/dx of the fastest emitter. Semi-Lagrangian
-/// advection ([P17] §5) does not blow up at any C, but beyond 10 cells per
+/// advection ([P17 §5]) does not blow up at any C, but beyond 10 cells per
 /// frame a jet leaves its emitter in one step and heat splatted by the trees
 /// skips over whole branches, so the coupling is meaningless.
 pub const MAX_COURANT: f32 = 10.0;

@@ -1,4 +1,4 @@
-//! The benchmark scenes of [P17] Table 1 (rows of Figs. 10, 1, 9 and 14) at their
+//! The benchmark scenes of [P17 Table 1] (rows of Figs. 10, 1, 9 and 14) at their
 //! sizes: generated trees 3 m apart, each with its share of the particles,
 //! vertices and leaves, and a ground fire at each trunk for the whole run.
 //! `treefire bench` times them; the `combustion_profile` and `tt_profile`
@@ -7,7 +7,7 @@
 use crate::world::World;
 
 /// The tree scene of `treefire bench fire --scene tree` (and the active-tile
-/// threshold study): the Fig. 1 row of [P17] Table 1 as one tree, 8.7k
+/// threshold study): the Fig. 1 row of [P17 Table 1] as one tree, 8.7k
 /// particles, 11k leaves, 64³ velocity, a ground fire at its base for 20 s.
 pub const FIRE_TREE_SCENE: &str = r#"
 [simulation]
@@ -40,10 +40,10 @@ start = 0.0
 end = 20.0
 "#;
 
-/// One row of [P17] Table 1: sizes (all trees together) and the paper's timings.
+/// One row of [P17 Table 1]: sizes (all trees together) and the paper's timings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Table1Row {
-    /// Figure number of [P17], e.g. `"14"`.
+    /// Figure number of \[P17\], e.g. `"14"`.
     pub figure: &'static str,
     /// Generator preset of the trees.
     pub preset: &'static str,
@@ -55,11 +55,11 @@ pub struct Table1Row {
     pub nv: usize,
     /// Leaves NL (all trees).
     pub nl: usize,
-    /// TF, TT, TC of [P17] Table 1 on a Titan X, ms.
+    /// TF, TT, TC of [P17 Table 1] on a Titan X, ms.
     pub paper: [f64; 3],
 }
 
-/// The rows of [P17] Table 1 that treefire reproduces.
+/// The rows of [P17 Table 1] that treefire reproduces.
 pub const TABLE1_ROWS: [Table1Row; 4] = [
     Table1Row { figure: "10", preset: "fir", trees: 1, np: 900, nv: 9_000, nl: 4_000, paper: [14.0, 27.0, 6.0] },
     Table1Row {

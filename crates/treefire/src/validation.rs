@@ -1,8 +1,8 @@
-//! The evaluation of [P17] §8 as reusable experiments (used by
+//! The evaluation of [P17 §8] as reusable experiments (used by
 //! `treefire validate` and the release-mode tests).
 //!
 //! Two kinds of experiment:
-//! - **Constant exposure** (cone-calorimeter-like, [P17] §8.1.1 "mass loss
+//! - **Constant exposure** (cone-calorimeter-like, [P17 §8.1.1] "mass loss
 //!   rate under a constant heat flux"): a stick whose bark sees air held at a
 //!   fixed temperature; only the combustion model runs. Gives the mass-loss
 //!   curves of Fig. 13 and the thick/thin comparison of §8.1.2.
@@ -114,9 +114,9 @@ pub struct Check {
     pub value: f64,
     /// The pass condition, in words.
     pub target: String,
-    /// [P17]'s simulated value, where it gives one.
+    /// \[P17\]'s simulated value, where it gives one.
     pub paper: Option<f64>,
-    /// The real measurement, where [P17] gives one.
+    /// The real measurement, where \[P17\] gives one.
     pub real: Option<f64>,
 }
 
@@ -179,7 +179,7 @@ pub fn tipping_point(c: &Curve) -> (bool, f64) {
     (i > 0 && drop >= TIPPING_DROP && left >= TIPPING_MASS_LEFT, drop)
 }
 
-/// The constant-exposure checks of [P17] §8.1.1 (Fig. 13) and §8.1.2 (Fig. 6):
+/// The constant-exposure checks of [P17 §8.1.1] (Fig. 13) and §8.1.2 (Fig. 6):
 /// `tipping_point_with_char`, `no_tipping_point_without_char`, `c_min_ordering`,
 /// `thick_thin_ratio_ours`, `thick_thin_ratio_naive`.
 pub fn exposure_checks(p: &CombustionParams, s: &ExposureSetup) -> (Vec<Check>, NamedCurves) {
@@ -250,10 +250,10 @@ pub fn exposure_checks(p: &CombustionParams, s: &ExposureSetup) -> (Vec<Check>, 
     (checks, curves)
 }
 
-/// The Bunsen-burner experiment of [P17] §8.1.1 / Fig. 12.
+/// The Bunsen-burner experiment of [P17 §8.1.1] / Fig. 12.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StickSetup {
-    /// Stick radius, m. [P17] does not give the sticks' size; we use a
+    /// Stick radius, m. \[P17\] does not give the sticks' size; we use a
     /// 2.3 mm dowel (a wooden skewer), 0.3 m long.
     pub radius: f32,
     /// Stick length, m.

@@ -1,4 +1,4 @@
-//! [`World::step`]: one frame of treefire, top to bottom ([P17] §7;
+//! [`World::step`]: one frame of treefire, top to bottom ([P17 §7];
 //! docs/architecture.md, "The frame").
 //! Each stage is one named call, timed into [`FrameTimings`]; the math lives
 //! in the kernels of `combustion`, `fluid`, `rod`, `mesh` and `coupling`.
@@ -21,7 +21,7 @@ use crate::model::TreeModel;
 use crate::params::{CombustionParams, RodParams, SimulationParams};
 use crate::rod::RodState;
 
-/// Wall-clock cost of the last frame per subsystem, ms ([P17] Table 1).
+/// Wall-clock cost of the last frame per subsystem, ms ([P17 Table 1]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameTimings {
     /// TF: stage `fire` (sources splatted, fluid step).
@@ -50,7 +50,7 @@ pub struct BurningTree {
     pub element_centres: Vec<Vec3>,
     /// Current leaf positions, m.
     pub leaf_positions: Vec<Vec3>,
-    /// The Cosserat rods of the tree ([P17] §4, §6.3.2).
+    /// The Cosserat rods of the tree ([P17 §4], §6.3.2).
     pub rods: RodState,
     /// Rod parameters the rods were built with.
     pub rod_params: RodParams,
@@ -62,7 +62,7 @@ pub struct BurningTree {
     leaf_t_air: Vec<f32>,
     leaf_air_speed: Vec<f32>,
     leaf_sources: SurfaceSources,
-    /// Char-deformed rest positions of the vertices ([P17] Eq. 14), kept across frames.
+    /// Char-deformed rest positions of the vertices ([P17 Eq. 14]), kept across frames.
     sunk: SunkPositions,
     around: VertexTriangles,
     /// Vertices and surface-element centres bound alike, skinned together.
@@ -198,7 +198,7 @@ impl BurningTree {
         coupling::sources::splat_sources(fluid, &self.leaf_positions, &l.heat_w, &l.smoke, dt);
     }
 
-    /// Stage `skin_and_char` of this tree: char deformation of the mesh ([P17]
+    /// Stage `skin_and_char` of this tree: char deformation of the mesh (\[P17\]
     /// Eq. 14), then skinning to the rods.
     #[inline(never)]
     fn skin_and_char(&mut self) {
@@ -246,7 +246,7 @@ impl World {
         World { sim, trees, fluid, time: 0.0, timings: FrameTimings::default(), frame: 0, radiation }
     }
 
-    /// One frame of `dt` seconds ([P17] §7): `combustion`, `fire`, `rod_dynamics`,
+    /// One frame of `dt` seconds ([P17 §7]): `combustion`, `fire`, `rod_dynamics`,
     /// `skin_and_char` (docs/architecture.md, "The frame").
     pub fn step(&mut self, dt: f32) {
         let t = Instant::now();

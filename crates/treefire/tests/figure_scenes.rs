@@ -1,4 +1,4 @@
-//! The [P17] figure scenes of `scenes/` (see `scenes/README.md`): each runs
+//! The \[P17\] figure scenes of `scenes/` (see `scenes/README.md`): each runs
 //! at reduced size and duration (overrides by key path, as `treefire sweep
 //! --set`) and checks the paper's observation on the metrics. The full-size
 //! scenes run with `treefire run scenes/figNN.toml`.

@@ -1,4 +1,4 @@
-//! Whole-solver behaviour ([P17] §5): buoyancy moves hot air up and cold air
+//! Whole-solver behaviour ([P17 §5]): buoyancy moves hot air up and cold air
 //! down, a centred plume stays mirror-symmetric, heat above ambient never
 //! grows without sources, and a strong fire runs 2,000 steps without NaN.
 

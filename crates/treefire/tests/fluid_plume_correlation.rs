@@ -11,7 +11,7 @@
 //! it conserves.
 //!
 //! Run `cargo test --release -p treefire --test fluid_plume_correlation -- --nocapture`
-//! to see the profiles; `-- --ignored` also prints [P17]'s model (no sub-grid mixing, Boussinesq buoyancy).
+//! to see the profiles; `-- --ignored` also prints \[P17\]'s model (no sub-grid mixing, Boussinesq buoyancy).
 
 use treefire::fluid::{Emitter, FireEmitter, FluidDomain, FluidSolver, AIR_CP, AIR_DENSITY};
 use treefire::glam::Vec3;
@@ -191,7 +191,7 @@ const PLUME_LO: f64 = 3.5;
 const PLUME_HI: f64 = 5.5;
 
 /// The default model (Smagorinsky C_s = 0.2, Pr_t = 0.5, ideal-gas
-/// buoyancy): the plume cools with height, clearly unlike [P17]'s model (no sub-grid mixing, Boussinesq buoyancy).
+/// buoyancy): the plume cools with height, clearly unlike \[P17\]'s model (no sub-grid mixing, Boussinesq buoyancy).
 #[test]
 fn default_plume_cools_with_height() {
     let p = FluidParams { velocity_resolution: 48, ..Default::default() };
@@ -223,7 +223,7 @@ fn calibrated_plume_follows_heskestad() {
     assert!((-2.4..=-0.6).contains(&slope), "centreline decay exponent {slope:.2}, Heskestad −5/3");
 }
 
-/// [P17]'s model (Boussinesq β = 0.03, molecular α, no sub-grid model) for comparison.
+/// \[P17\]'s model (Boussinesq β = 0.03, molecular α, no sub-grid model) for comparison.
 #[test]
 #[ignore]
 fn p17_model_profile() {

@@ -1,4 +1,4 @@
-//! Pressure projection ([P17] §5): divergence falls monotonically with the
+//! Pressure projection ([P17 §5]): divergence falls monotonically with the
 //! Jacobi iteration count, and by at least 100× with multigrid and MG-PCG.
 
 use treefire::fluid::{FluidDomain, FluidSolver};

@@ -1,11 +1,11 @@
-//! The branching presets: exact node and leaf counts at the sizes of [P17]
+//! The branching presets: exact node and leaf counts at the sizes of \[P17\]
 //! Table 1, pipe-model radii falling toward the tips, the documented height,
 //! finite values, leaves near twig tips, and the habit of each kind of plant.
 
 use treefire::tree::generate::{generate, GeneratorSpec, Preset};
 use treefire::tree::TreeGraph;
 
-/// [P17] Table 1 particle counts (22.8k is the five-tree scene; we ask it of one tree).
+/// [P17 Table 1] particle counts (22.8k is the five-tree scene; we ask it of one tree).
 const TABLE1: [usize; 9] = [900, 1300, 2200, 5300, 6800, 8700, 8800, 9800, 22_800];
 const TREES: [Preset; 3] = [Preset::Fir, Preset::Deciduous, Preset::Bush];
 
@@ -38,7 +38,7 @@ fn leaf_count_is_exact_default_and_requested() {
             assert_eq!(generate(&s).unwrap().leaves().len(), want, "{preset} {want}");
         }
     }
-    // [P17] Table 1 ratios at the presets' default sizes.
+    // [P17 Table 1] ratios at the presets' default sizes.
     let count = |p: Preset| generate(&GeneratorSpec::new(p, 0)).unwrap().leaves().len();
     assert_eq!(count(Preset::Fir), 4000);
     assert_eq!(count(Preset::Deciduous), 11_000);

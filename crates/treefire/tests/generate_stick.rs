@@ -1,4 +1,4 @@
-//! The stick of [P17] Fig. 12: exact length, radius, tilt and node count.
+//! The stick of [P17 Fig. 12]: exact length, radius, tilt and node count.
 
 use treefire::tree::generate::{generate, GeneratorSpec, Preset, StickSpec};
 

@@ -1,4 +1,4 @@
-//! Branch mesh geometry ([P17] §6.1, §7.0.2): closed cylinders with outward winding,
+//! Branch mesh geometry ([P17 §6.1], §7.0.2): closed cylinders with outward winding,
 //! areas and volumes against analytic shapes, M0 against ρ·volume, skinning data.
 
 mod mesh_support;
@@ -155,7 +155,7 @@ fn mesh_skinning_weights_and_leaves() {
         assert!((s.rest_position[v].distance(s.axis_point[v]) - s.rest_depth[v]).abs() < 1e-5);
         assert!((s.rest_normal[v].length() - 1.0).abs() < 1e-4);
         // The normal points away from the axis, so moving inward along it by at most
-        // the depth (char deformation, [P17] Eq. 14) never crosses the axis: the radial
+        // the depth (char deformation, [P17 Eq. 14]) never crosses the axis: the radial
         // component left is d²(1 − cos α) ≥ 0.
         if s.rest_depth[v] > 0.0 {
             let u = (s.rest_position[v] - s.axis_point[v]).normalize();

@@ -1,4 +1,4 @@
-//! Surface Laplacian on the per-triangle field ([P17] Eq. 12, §6.2.1): zero on
+//! Surface Laplacian on the per-triangle field ([P17 Eq. 12], §6.2.1): zero on
 //! constants, conservative, and heat diffusing along a long thin cylinder follows
 //! the 1D analytic solution, more closely on a finer mesh.
 

@@ -1,4 +1,4 @@
-//! Vertex-count targeting ([P17] Table 1: 0.9k particles → 9k vertices, 8.7k → 78k,
+//! Vertex-count targeting ([P17 Table 1]: 0.9k particles → 9k vertices, 8.7k → 78k,
 //! 22.8k → 191k) and build time on a Table-1-sized tree.
 
 mod mesh_support;

@@ -1,4 +1,4 @@
-//! Rod rest state from a tree graph ([P17] §4 Eq. 1, [KS16]): directors follow the
+//! Rod rest state from a tree graph ([P17 §4] Eq. 1, \[KS16\]): directors follow the
 //! edges, frames are twist-free, masses add up to ρ × skeleton volume.
 
 mod mesh_support;

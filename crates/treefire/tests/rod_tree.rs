@@ -1,5 +1,5 @@
 //! Trees on the XPBD rods: shape under gravity, settling, wind, breaking and
-//! pulling, and a long run with everything on ([P17] §6.3.2).
+//! pulling, and a long run with everything on ([P17 §6.3.2]).
 
 use treefire::coupling::apply_drag;
 use treefire::glam::Vec3;

@@ -1,4 +1,4 @@
-//! [P17] Table 1 sizes: a generated tree of each preset, meshed with the
+//! [P17 Table 1] sizes: a generated tree of each preset, meshed with the
 //! vertex target of its row, has NP, NV and NL within 10 % of the row.
 
 use treefire::model::TreeModel;

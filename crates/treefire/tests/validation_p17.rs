@@ -1,4 +1,4 @@
-//! The evaluation of [P17] §8 (what `treefire validate` prints), as tests.
+//! The evaluation of [P17 §8] (what `treefire validate` prints), as tests.
 //! One parameter set: the defaults with dry wood.
 //!
 //! - Fig. 13 left: a tipping point with char insulation, none without;

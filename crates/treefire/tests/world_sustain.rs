@@ -1,4 +1,4 @@
-//! [P17] Fig. 8 f–i and the "fires die with the igniter" complaint: a dry
+//! [P17 Fig. 8] f–i and the "fires die with the igniter" complaint: a dry
 //! bush lit at its base keeps burning after the torch goes out; the same
 //! bush soaked (W = 0.8) and lit the same way does not sustain a flame.
 

@@ -1,4 +1,4 @@
-//! `treefire validate [--out DIR] [--json]`: reproduces [P17] §8 with one
+//! `treefire validate [--out DIR] [--json]`: reproduces [P17 §8] with one
 //! parameter set and compares with the paper's simulation and the real
 //! measurements. Non-zero exit when a check fails.
 
@@ -24,7 +24,7 @@ pub struct ValidateArgs {
 }
 
 /// The one parameter set of the evaluation: the defaults, with dry wood
-/// (laboratory sticks, W = 0 as in [P17] Table 1, Fig. 12).
+/// (laboratory sticks, W = 0 as in [P17 Table 1], Fig. 12).
 pub fn evaluation_params() -> CombustionParams {
     CombustionParams { moisture: 0.0, ..Default::default() }
 }

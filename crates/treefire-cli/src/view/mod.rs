@@ -1,5 +1,5 @@
 //! `treefire view [SCENE] [--frames N] [--screenshot PATH]`: the interactive
-//! viewer ([P17] §7). A window (winit 0.30 through eframe 0.37, drawn with
+//! viewer ([P17 §7]). A window (winit 0.30 through eframe 0.37, drawn with
 //! wgpu) with the 3D view, the ignite / drag / wind tools, play / pause /
 //! step / reset, loading, the Table 2 sliders and the timings.
 //!

@@ -106,7 +106,7 @@ pub fn parameters(ui: &mut egui::Ui, p: &mut CombustionParams) -> bool {
     changed
 }
 
-/// TF, TT, TC of the last step ([P17] Table 1), frames per second and the simulated time.
+/// TF, TT, TC of the last step ([P17 Table 1]), frames per second and the simulated time.
 pub fn timings(ui: &mut egui::Ui, world: &World, fps: f32, steps_per_frame: f32) {
     let t = &world.timings;
     ui.label(RichText::new("Timings").strong());

@@ -1,4 +1,4 @@
-//! The nine user parameters of [P17] Table 2 as the viewer's sliders, with
+//! The nine user parameters of [P17 Table 2] as the viewer's sliders, with
 //! the ranges `CombustionParams::validate` accepts, and how a change reaches
 //! every tree of the running world.
 
@@ -20,7 +20,7 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
-    /// Symbol as in [P17].
+    /// Symbol as in \[P17\].
     pub fn symbol(&self) -> &'static str {
         self.decl.symbol
     }
@@ -41,7 +41,7 @@ impl ParamSpec {
     }
 }
 
-/// κ, c_min, c_r, Δm, W, b_dry, S_M, a, c_d ([P17] Table 2): the combustion
+/// κ, c_min, c_r, Δm, W, b_dry, S_M, a, c_d ([P17 Table 2]): the combustion
 /// parameters declared with a slider, over their declared ranges.
 pub fn table2() -> Vec<ParamSpec> {
     CombustionParams::FIELDS

@@ -7,7 +7,7 @@ use crate::combustion::{LeafState, SurfaceSources, SurfaceState};
 use crate::rod::grab::Grab;
 use crate::rod::RodState;
 
-/// Every per-element array of the bark ([P17] §6: M, T_s, W, H, H_c, A, k, …).
+/// Every per-element array of the bark ([P17 §6]: M, T_s, W, H, H_c, A, k, …).
 pub fn visit_surface(v: &mut dyn StateVisitor, p: &str, s: &mut SurfaceState) {
     // `radiant` is not state: the world recomputes it every frame from the
     // last frame's sources (walked by `visit_sources`) before it is used.

@@ -15,7 +15,7 @@
 //! factor scales both the flame the element feels (its sub-grid flame
 //! feedback, `heat_transfer::felt_air_temperature`) and the fraction of its
 //! volatiles that burn in the gas phase (its heat to the air); the wood keeps
-//! pyrolysing and cools toward the grid air by [P17] Eq. 12.
+//! pyrolysing and cools toward the grid air by [P17 Eq. 12].
 // Departure from [P17]: the paper has no blow-off; its gust (Fig. 11 right)
 // cools the flames through the grid alone. Our sub-grid flame feedback
 // (`CombustionParams::flame_temperature`) keeps a flaming element at flame

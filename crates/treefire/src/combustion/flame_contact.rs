@@ -2,7 +2,7 @@
 //!
 //! A flame sheet clings to the wood above a burning spot and heats it; that
 //! is why "flames follow the inverse gravity direction and cover the stick"
-//! ([P17] §8.1.1) and a vertical stick burns faster than a skewed one. A
+//! ([P17 §8.1.1]) and a vertical stick burns faster than a skewed one. A
 //! 5–10 cm fire grid cannot resolve a millimetre flame sheet, so we carry the
 //! flame along the surface graph instead: each element's *flame exposure* is
 //! its own flaming fraction or the exposure of a neighbour below it, decayed

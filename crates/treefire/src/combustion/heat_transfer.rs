@@ -1,4 +1,4 @@
-//! Heat transfer between bark and air [P17] §6.2.1, Eq. 12.
+//! Heat transfer between bark and air [P17 §6.2.1], Eq. 12.
 
 /// Surface-temperature rate [P17 Eq. 12]: ∂T_s/∂t = a·∇²T_s + b·(T_a − T_s).
 ///

@@ -1,4 +1,4 @@
-//! Leaf combustion [P17] §6.3.3: Eq. 7 without char insulation and Eq. 12
+//! Leaf combustion [P17 §6.3.3]: Eq. 7 without char insulation and Eq. 12
 //! without surface diffusion; the area shrinks with the mass.
 
 use rayon::prelude::*;

@@ -1,4 +1,4 @@
-//! Combustion on the branch surface and on leaves ([P17] §6, Eq. 4–13).
+//! Combustion on the branch surface and on leaves ([P17 §6], Eq. 4–13).
 //!
 //! - [`pyrolysis`]: front height, char, insulation, reaction and mass-loss rate (Eq. 4–8);
 //! - [`moisture`]: heat-transfer coefficient and evaporation (Eq. 9–10);

@@ -1,4 +1,4 @@
-//! Moisture: its effect on heat transfer and its evaporation, [P17] §6.1.4, Eq. 9–10.
+//! Moisture: its effect on heat transfer and its evaporation, [P17 §6.1.4], Eq. 9–10.
 
 /// Heat-transfer coefficient of moist wood [P17 Eq. 9]: b = (1 − W)·b_dry + W·b_wet.
 ///

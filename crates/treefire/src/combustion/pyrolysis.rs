@@ -1,4 +1,4 @@
-//! The pyrolysing front and char layer of [P17] §6.1, Eq. 4–8.
+//! The pyrolysing front and char layer of [P17 §6.1], Eq. 4–8.
 //!
 //! Each surface element carries a slab of virgin wood of area A0 and depth H0
 //! (to the branch axis). Pyrolysis eats it from the bark inward; what is left
@@ -80,7 +80,7 @@ pub fn mass_loss_rate(k: f32, c: f32, area: f32) -> f32 {
     -k * c * area
 }
 
-/// Current burning area A = A0·H/H0 ([P17] §6.1.2: the surface of the front
+/// Current burning area A = A0·H/H0 ([P17 §6.1.2]: the surface of the front
 /// shrinks with its height), m².
 #[inline]
 pub fn front_area(a0: f32, h: f32, h0: f32) -> f32 {
@@ -92,7 +92,7 @@ pub fn front_area(a0: f32, h: f32, h0: f32) -> f32 {
     a0 * (h / h0).clamp(0.0, 1.0)
 }
 
-/// Mass-loss rate of the naive model of [P17] §8.1.2: no char insulation and
+/// Mass-loss rate of the naive model of [P17 §8.1.2]: no char insulation and
 /// mass loss proportional to the element's total mass, dM/dt = −k·M·2/(ρ·H_ref).
 ///
 /// The paper gives no formula; we make the rate constant λ = 2k/(ρ·H_ref)

@@ -1,5 +1,5 @@
 //! Surface-element state (SoA) and the per-frame combustion kernel over it:
-//! [P17] Eq. 4–13 applied to every element, forward Euler ([P17] §6.2).
+//! [P17 Eq. 4–13] applied to every element, forward Euler ([P17 §6.2]).
 
 use rayon::prelude::*;
 
@@ -50,9 +50,9 @@ pub struct SurfaceState {
 pub struct SurfaceSources {
     /// Mass-loss rate dM/dt, kg s⁻¹ (≤ 0).
     pub dm_dt: Vec<f32>,
-    /// Heat released into the air, W ([P17] Eq. 13).
+    /// Heat released into the air, W ([P17 Eq. 13]).
     pub heat_w: Vec<f32>,
-    /// Smoke emission, density·m³ s⁻¹ ([P17] Eq. 11).
+    /// Smoke emission, density·m³ s⁻¹ ([P17 Eq. 11]).
     pub smoke: Vec<f32>,
 }
 
@@ -64,7 +64,7 @@ impl SurfaceSources {
 }
 
 impl SurfaceState {
-    /// Fresh wood: M = M0 = A0·H0·ρ/2 ([P17] §6.1.3), T_s = `t_amb`, W = `moisture`.
+    /// Fresh wood: M = M0 = A0·H0·ρ/2 ([P17 §6.1.3]), T_s = `t_amb`, W = `moisture`.
     pub fn new(a0: Vec<f32>, h0: Vec<f32>, rho: f32, t_amb: f32, moisture: f32) -> Self {
         assert_eq!(a0.len(), h0.len());
         let n = a0.len();

@@ -1,4 +1,4 @@
-//! Burnt state → mechanics ([P17] §6.3.2: "the mass loss caused by the
+//! Burnt state → mechanics ([P17 §6.3.2]: "the mass loss caused by the
 //! combustion influences the stiffness of a branch").
 //!
 //! Per rod element, over its lateral surface elements:
@@ -7,7 +7,7 @@
 //!   load (stiffness E·I ∝ r⁴ falls fast);
 //! - mass m = m0 · ΣM / ΣM0: the element weighs what its surface elements still hold.
 //!
-//! Per particle, ΣM and ΣM0 of the surface elements nearest to it feed [P17] Eq. 15.
+//! Per particle, ΣM and ΣM0 of the surface elements nearest to it feed [P17 Eq. 15].
 
 use rayon::prelude::*;
 

@@ -1,4 +1,4 @@
-//! Aerodynamic drag of the air on rod elements ([P17] §6.3.2: the fire's
+//! Aerodynamic drag of the air on rod elements ([P17 §6.3.2]: the fire's
 //! updraft and wind move the branches).
 //!
 //! Each element is a cylinder of diameter 2r and length l in cross flow. With

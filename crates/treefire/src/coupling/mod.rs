@@ -1,4 +1,4 @@
-//! Where the physics subsystems meet ([P17] §6.2): the fluid, combustion and
+//! Where the physics subsystems meet ([P17 §6.2]): the fluid, combustion and
 //! rods never import each other; only this module joins them.
 //!
 //! - [`air`]: sample the air temperature at every surface element and leaf;

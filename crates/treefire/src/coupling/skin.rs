@@ -1,5 +1,5 @@
 //! Linear blend skinning of the branch mesh, surface-element centres and leaves
-//! to the rods ([P17] §7.0.3), on top of the char deformation of [P17] Eq. 14.
+//! to the rods ([P17 §7.0.3]), on top of the char deformation of [P17 Eq. 14].
 //!
 //! A vertex bound to element e with particles (a, b) and weights (w_a, w_b) at
 //! rest position p0 moves to Σ_k w_k·(x_k + R_e·(p0 − x0_k)), with R_e = q_e·q̄0_e the

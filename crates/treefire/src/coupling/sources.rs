@@ -1,4 +1,4 @@
-//! Heat and smoke of burning wood into the fire ([P17] Eq. 2–3 sources s_T, s_S,
+//! Heat and smoke of burning wood into the fire ([P17 Eq. 2–3] sources s_T, s_S,
 //! from Eq. 11 and 13). Energy is passed in joules, so the temperature rise
 //! of the air is E/(ρ_air·c_p·V_cell) whatever the cell size.
 

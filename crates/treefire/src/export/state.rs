@@ -1,7 +1,7 @@
 //! Per-surface-element state as NumPy arrays, one folder per output step
 //! (`state` export): `state/NNNN/<name>.npy`, all trees concatenated in scene
 //! order (`tree.npy` says which tree a row belongs to), plus `meta.json`
-//! (time, counts, units). Arrays ([P17] §6.1–6.2 symbols):
+//! (time, counts, units). Arrays ([P17 §6.1–6.2] symbols):
 //!
 //! | file | shape | type | units |
 //! |---|---|---|---|

@@ -1,5 +1,5 @@
 //! Per-vertex values for mesh exports: combustion state lives on surface
-//! elements (one per triangle, [P17] §6.1); a vertex shows the mean of the
+//! elements (one per triangle, [P17 §6.1]); a vertex shows the mean of the
 //! triangles around it, as the char deformation does (`mesh::char_deformation`).
 //! Leaves export as discs of their current blade area.
 

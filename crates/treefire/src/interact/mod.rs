@@ -1,4 +1,4 @@
-//! The viewer's tools without a window ([P17] §7, "interactive"): a user sets a
+//! The viewer's tools without a window ([P17 §7], "interactive"): a user sets a
 //! tree on fire, drags a branch and blows wind at the flames. The viewer and
 //! the tests call the same functions; the viewer only turns the mouse into
 //! [`Ray`]s and world points.

@@ -1,10 +1,10 @@
-//! Triangle adjacency for surface heat diffusion ([P17] §7.0.2), CSR, symmetric.
+//! Triangle adjacency for surface heat diffusion ([P17 §7.0.2]), CSR, symmetric.
 //!
 //! Two kinds of neighbours:
 //! - across a shared edge (within one cylinder: the cylinders are closed, so every
 //!   edge has exactly two triangles);
 //! - links from a side chain to its parent: the meshes are not connected
-//!   ([P17] §7.0.2), so every triangle of a child cylinder that has an edge on its
+//!   ([P17 §7.0.2]), so every triangle of a child cylinder that has an edge on its
 //!   first ring is linked to the nearest lateral triangle of the parent chain near
 //!   the branching particle ("the closest vertex of the closest branch"), and the
 //!   parent triangle gets the reverse link. The search only looks at the parent

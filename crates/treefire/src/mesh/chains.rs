@@ -1,4 +1,4 @@
-//! Chains of rod elements that become one generalized cylinder each ([P17] §7.0.2).
+//! Chains of rod elements that become one generalized cylinder each ([P17 §7.0.2]).
 //!
 //! Rule: at a particle with several children, the child whose edge direction
 //! changes least from the incoming edge (largest cosine) continues the current

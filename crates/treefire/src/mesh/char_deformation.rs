@@ -60,7 +60,7 @@ impl VertexTriangles {
 
 /// Moves every vertex from its rest position inward along its rest normal by
 /// the mean H_off of its triangles, at most [`MAX_SINK_FRACTION`] of its
-/// depth to the axis ([P17] §6.3.1: "a vertex never moves further than to its
+/// depth to the axis ([P17 §6.3.1]: "a vertex never moves further than to its
 /// projection point on the branch").
 pub fn deform(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], out: &mut [Vec3]) {
     out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(v, o)| *o = sunk_position(skin, around, h_off, v));

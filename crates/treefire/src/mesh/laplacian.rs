@@ -1,4 +1,4 @@
-//! Graph Laplacian on the per-triangle field ([P17] Eq. 12, §6.2.1).
+//! Graph Laplacian on the per-triangle field ([P17 Eq. 12], §6.2.1).
 //!
 //! Finite-volume form: each triangle i is a control volume of area A_i; the flux
 //! through an edge of length ℓ shared with triangle j is ℓ·(f_j − f_i)/d_ij, so

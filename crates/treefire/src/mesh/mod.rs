@@ -1,4 +1,4 @@
-//! Branch surface mesh ([P17] §6.1, §7.0.2–7.0.3).
+//! Branch surface mesh ([P17 §6.1], §7.0.2–7.0.3).
 //!
 //! [`BranchMesh::build`] turns a tree and its rod rest state into:
 //! 1. chains of rod elements ([`chains`]), one generalized cylinder each;
@@ -53,7 +53,7 @@ pub enum MeshError {
 }
 
 /// Most nodes (particles) a simulated tree may have: about 9× the largest tree
-/// of [P17] Table 1 (22.8k particles). A 10⁶-node chain took minutes and
+/// of [P17 Table 1] (22.8k particles). A 10⁶-node chain took minutes and
 /// ≈ 3.5 GB to mesh; importers still read such files (`tree convert` works).
 pub const MAX_NODES: usize = 200_000;
 

@@ -1,8 +1,8 @@
-//! Linear blend skinning data ([P17] §7.0.3) and leaf attachments.
+//! Linear blend skinning data ([P17 §7.0.3]) and leaf attachments.
 //!
 //! Every vertex is bound to the two particles of the rod element its ring lies on,
 //! with weights (1 − t, t), t the ring's parameter along the element (0 at the
-//! parent particle). Char deformation ([P17] Eq. 14) moves a vertex inward along its
+//! parent particle). Char deformation ([P17 Eq. 14]) moves a vertex inward along its
 //! rest normal by H_off ≤ H0; each vertex also stores its axis point and rest depth
 //! (distance to the axis point) so that the move can be clamped at the axis.
 
@@ -39,13 +39,13 @@ impl Skinning {
     }
 }
 
-/// Skinning weights of a point at parameter t along an element: (1 − t, t) ([P17] §7.0.3).
+/// Skinning weights of a point at parameter t along an element: (1 − t, t) ([P17 §7.0.3]).
 pub fn element_weights(t: f32) -> [f32; 2] {
     let t = t.clamp(0.0, 1.0);
     [1.0 - t, t]
 }
 
-/// Leaves bound to particles ([P17] §7.0.3), structure of arrays, one per `graph.leaves()` entry.
+/// Leaves bound to particles ([P17 §7.0.3]), structure of arrays, one per `graph.leaves()` entry.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LeafAttachments {
     /// The particle (graph node) each leaf hangs on.

@@ -1,17 +1,17 @@
-//! Per-triangle surface elements for combustion ([P17] §6.1).
+//! Per-triangle surface elements for combustion ([P17 §6.1]).
 //!
 //! Each triangle stands for the wood between it and the branch axis, traced out
-//! by projecting its points onto the closest axis point ([P17] §6.1, Fig. 4).
+//! by projecting its points onto the closest axis point ([P17 §6.1], Fig. 4).
 //! - A0: triangle area.
 //! - H0: depth to the axis measured along the rest normal, H0 = (c − p)·n, with c the
 //!   centroid, n the unit normal and p the mean of the vertices' axis points. On a
 //!   cylinder this is the apothem; on a tapering branch it is r·cos α (α the taper
 //!   angle), which is what makes A0·H0/2 the volume of the wedge under the triangle.
-//! - M0 = A0·H0·ρ/2 ([P17] §6.1, "M0 = A0/2·H0·ρ").
+//! - M0 = A0·H0·ρ/2 ([P17 §6.1], "M0 = A0/2·H0·ρ").
 //!
 //! Caps: a cap triangle lies on the end disk whose axis point is the disk centre,
 //! so its wedge has no volume; the wood behind it is already counted by the lateral
-//! triangles. Departure from [P17]: to keep Eq. 4 (H = √(2MH0/(ρA0))) and A = A0·H/H0
+//! triangles. Departure from \[P17\]: to keep Eq. 4 (H = √(2MH0/(ρA0))) and A = A0·H/H0
 //! well defined, caps get a nominal depth H0 = [`CAP_DEPTH_FRACTION`]·r (r the ring
 //! radius) and the same volume is taken off the adjacent band of lateral triangles
 //! (their H0 scaled down uniformly, at most halved), so Σ M0 still equals ρ times
@@ -84,12 +84,12 @@ pub fn triangle_geometry(a: Vec3, b: Vec3, c: Vec3) -> (f32, Vec3, Vec3) {
     (0.5 * len, normal, (a + b + c) / 3.0)
 }
 
-/// Depth of a lateral element to the axis along its normal, H0 = (c − p)·n ([P17] §6.1).
+/// Depth of a lateral element to the axis along its normal, H0 = (c − p)·n ([P17 §6.1]).
 pub fn lateral_depth(centroid: Vec3, axis_point: Vec3, normal: Vec3) -> f32 {
     (centroid - axis_point).dot(normal)
 }
 
-/// Initial mass of a surface element, M0 = A0·H0·ρ/2 ([P17] §6.1).
+/// Initial mass of a surface element, M0 = A0·H0·ρ/2 ([P17 §6.1]).
 pub fn initial_mass(area: f32, depth: f32, rho: f32) -> f32 {
     // The same operations as `SurfaceState::new` (M0 = A0·H0·ρ/2), so the mesh's
     // mass and the run's initial mass agree to the bit.

@@ -1,4 +1,4 @@
-//! Uniform tessellation of chains into generalized cylinders ([P17] §7.0.2).
+//! Uniform tessellation of chains into generalized cylinders ([P17 §7.0.2]).
 //!
 //! Rule, for a target edge length e:
 //! - a ring at local radius r has m = clamp(round(2πr/e), min, max) vertices;
@@ -192,7 +192,7 @@ pub fn edge_length_for_chains(graph: &TreeGraph, chains: &Chains, params: &MeshP
 }
 
 /// Vertices per particle used when neither `target_edge_length` nor `target_vertices`
-/// is set: 9, the mean ratio NV/NP of [P17] Table 1 (9k/0.9k, 78k/8.7k, 191k/22.8k).
+/// is set: 9, the mean ratio NV/NP of [P17 Table 1] (9k/0.9k, 78k/8.7k, 191k/22.8k).
 pub const AUTO_VERTICES_PER_PARTICLE: u64 = 9;
 
 /// The edge length a build with `params` uses: `target_edge_length` if > 0, else the e

@@ -1,4 +1,4 @@
-//! Every parameter of treefire: [P17] Table 2 plus solver settings.
+//! Every parameter of treefire: [P17 Table 2] plus solver settings.
 //!
 //! One plain struct per subsystem with public fields, each parameter declared
 //! once in [`declare_params!`](crate::declare_params!) with its symbol, unit,
@@ -7,7 +7,7 @@
 //! and out-of-range values naming the field, e.g. `combustion.c_min`), the
 //! viewer's sliders and the parameter reference in `docs/formats.md`
 //! ([`reference::markdown`]). Units are SI except temperatures (°C, as in
-//! [P17]). Where [P17] Table 2 is not dimensionally consistent, the field's
+//! \[P17\]). Where [P17 Table 2] is not dimensionally consistent, the field's
 //! notes say what we use instead and why; `docs/physics.md` has the full story.
 
 mod declare;
@@ -20,7 +20,7 @@ pub use declare::{check_count, check_range, Kind, ParamDecl, ParamError, Slider}
 use crate::declare_params;
 
 declare_params! {
-    /// Combustion parameters: [P17] Table 2 (user-controlled upper half and the
+    /// Combustion parameters: [P17 Table 2] (user-controlled upper half and the
     /// constants of the lower half), Eq. 4–13.
     pub struct CombustionParams in "combustion", then cross_checks {
         kappa: f32 = 0.6 => real(0.5, 1.0), unit "" {
@@ -66,7 +66,7 @@ declare_params! {
             symbol: "a", eq: "[P17 Eq. 12]", source: "[P17 Table 2]",
             slider: Log, meaning: "tangential heat diffusion along the bark",
         }
-        /// ε_max = c_d/d, scaled by the wood left ([P17] Eq. 15; `rod::breaking`).
+        /// ε_max = c_d/d, scaled by the wood left ([P17 Eq. 15]; `rod::breaking`).
         breaking_coefficient: f32 = 1.0 => real(0.0, 1.0), unit "m" {
             symbol: "c_d", eq: "[P17 Eq. 15]", source: "[P17 Table 2]",
             alias: "c_d",
@@ -91,7 +91,7 @@ declare_params! {
             symbol: "S_W", eq: "[P17 Eq. 11]", source: "[P17 Table 2]",
             slider: None, meaning: "smoke produced per kg of evaporated water",
         }
-        /// Departure from [P17]: Table 2's T_M = 1.2e-6 °C/kg would make the heat
+        /// Departure from \[P17\]: Table 2's T_M = 1.2e-6 °C/kg would make the heat
         /// source negligible; we use the heat of combustion of wood volatiles
         /// (≈ 15–18 MJ/kg) deposited into the air mass of the cells it lands in, so the
         /// temperature rise does not depend on the grid resolution.
@@ -116,7 +116,7 @@ declare_params! {
             symbol: "", eq: "", source: "measured 2–4 g m⁻² s⁻¹ [D11 §6.3; LQ07]",
             slider: None, meaning: "critical mass flux for flaming",
         }
-        /// Departure from [P17]: the surface sees max(T_a, T_flame) weighted by its
+        /// Departure from \[P17\]: the surface sees max(T_a, T_flame) weighted by its
         /// flaming fraction. A flame sheet is millimetres thick; a 5–10 cm grid cell
         /// smears it to a few hundred °C, so without this sub-grid feedback a
         /// burning branch cannot keep itself burning once the igniter stops, and
@@ -125,7 +125,7 @@ declare_params! {
             symbol: "T_flame", eq: "", source: "mean luminous-flame temperature of wood fires, 700–900 °C [D11]",
             slider: None, meaning: "temperature of the flame a flaming element sits in",
         }
-        /// Calibrated on the Bunsen-burner sticks of [P17] §8.1.1 (`treefire
+        /// Calibrated on the Bunsen-burner sticks of [P17 §8.1.1] (`treefire
         /// validate`); the same order as the visible flame of the 100–300 W a
         /// burning stick releases (Heskestad: L = 0.235·Q^0.4 − 1.02·D ≈ 0.1 m).
         /// 0 disables flame contact.
@@ -137,11 +137,11 @@ declare_params! {
         /// the air) is scaled by `combustion::blow_off::blow_off_factor`: whole up to
         /// half this speed of the grid air at the element, gone at this speed.
         ///
-        /// Departure from [P17]: the paper has no blow-off. Small diffusion
+        /// Departure from \[P17\]: the paper has no blow-off. Small diffusion
         /// flames on thin fuels blow off in air streams of a few to ~10–15 m/s
         /// (Damköhler-number extinction; Fernandez-Pello & Hirano 1983), while
         /// fire plumes of 1–3 m/s keep them; 10 m/s leaves every plume speed of
-        /// our scenes alone and lets a strong gust put a fire out ([P17] Fig. 11).
+        /// our scenes alone and lets a strong gust put a fire out ([P17 Fig. 11]).
         blow_off_speed: f32 = 10.0 => real(0.0, 200.0), unit "m s^-1" {
             symbol: "", eq: "", source: "blow-off of small diffusion flames, ~10–15 m/s [FH83; Q06]",
             slider: None, meaning: "blow-off speed of the wood's flames (0 disables blow-off)",
@@ -149,7 +149,7 @@ declare_params! {
         /// The heat an element gives the air falls linearly to zero as the grid air
         /// around it approaches this (`combustion::sources::air_heating_fraction`).
         ///
-        /// Departure from [P17]: the grid has no oxygen and no flame radiation, so
+        /// Departure from \[P17\]: the grid has no oxygen and no flame radiation, so
         /// many elements releasing into one cell would heat it past any real flame
         /// (adiabatic flame temperature of wood volatiles ≈ 1900 °C; measured wood
         /// flames 800–1300 °C). The heat not given to the air is what a real flame
@@ -161,7 +161,7 @@ declare_params! {
         /// Point-source model (`combustion::radiation`); 0.2–0.4 is measured for
         /// vegetation fires; `scenes/fig11_bush.toml` uses 0.3.
         ///
-        /// Departure from [P17]: the paper has no radiation. Off by default, so
+        /// Departure from \[P17\]: the paper has no radiation. Off by default, so
         /// every scene calibrated without it is unchanged.
         radiant_fraction: f32 = 0.0 => real(0.0, 0.6), unit "" {
             symbol: "χ_r", eq: "", source: "0.2–0.4 measured for vegetation fires [M77]",
@@ -195,7 +195,7 @@ impl CombustionParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ProjectionSolver {
-    /// Jacobi iterations, [P17]'s method (leaves divergence at low counts).
+    /// Jacobi iterations, \[P17\]'s method (leaves divergence at low counts).
     #[default]
     Jacobi,
     /// Geometric multigrid V-cycles.
@@ -205,7 +205,7 @@ pub enum ProjectionSolver {
 }
 
 declare_params! {
-    /// Fire (fluid) parameters, [P17] §5 Eq. 2–3 and §7.0.1.
+    /// Fire (fluid) parameters, [P17 §5] Eq. 2–3 and §7.0.1.
     pub struct FluidParams in "fire" {
         velocity_resolution: u32 = 64 => count(8, 256), unit "" {
             symbol: "N", eq: "", source: "[P17 §7.0.1] (64³)",
@@ -222,7 +222,7 @@ declare_params! {
         /// Applied to the normalised temperature θ = (T − T_amb)/T_ref as
         /// dθ/dt = −γ θ⁴.
         ///
-        /// Departure from [P17]: Table 2 prints γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C,
+        /// Departure from \[P17\]: Table 2 prints γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C,
         /// which is not dimensionally consistent; we follow Nguyen et al. 2002 and cool a
         /// normalised temperature. The sign is carried by the equation.
         gamma: f32 = 0.008 => real(0.0, 10.0), unit "s^-1" {
@@ -303,7 +303,7 @@ declare_params! {
 }
 
 declare_params! {
-    /// Rod (tree dynamics) parameters, [P17] §4 and [KS16], XPBD.
+    /// Rod (tree dynamics) parameters, [P17 §4] and \[KS16\], XPBD.
     pub struct RodParams in "rods" {
         young_modulus: f32 = 8e9 => real(1e5, 5e10), unit "Pa" {
             symbol: "E", eq: "", source: "green hardwoods 6–12 GPa [FPL10 Table 5-3a]",
@@ -348,7 +348,7 @@ declare_params! {
             symbol: "", eq: "", source: "rigid-segment value",
             slider: None, meaning: "multiplier on each element's rotational inertia m(3r² + l²)/12",
         }
-        /// [P17] gives c_d in [0, 1] m but does not define the scale of ε; with d
+        /// \[P17\] gives c_d in [0, 1] m but does not define the scale of ε; with d
         /// in metres, c_d/d is in the tens, so ε is measured in units of 1e-4 (a
         /// 2 cm branch with c_d = 1 m then breaks at 0.5 % surface strain, the
         /// order of green wood's breaking strain).
@@ -367,7 +367,7 @@ declare_params! {
 }
 
 declare_params! {
-    /// Branch surface mesh parameters ([P17] §6.1, §7.0.2).
+    /// Branch surface mesh parameters ([P17 §6.1], §7.0.2).
     pub struct MeshParams in "mesh", then cross_checks {
         /// See `mesh::target_edge_length` and `target_vertices`.
         target_edge_length: f32 = 0.0 => real(0.0, 10.0), unit "m" {
@@ -434,7 +434,7 @@ pub const SECTIONS: [&[ParamDecl]; 5] =
 pub struct Params {
     /// Global settings.
     pub simulation: SimulationParams,
-    /// Pyrolysis and heat transfer ([P17] Table 2).
+    /// Pyrolysis and heat transfer ([P17 Table 2]).
     pub combustion: CombustionParams,
     /// Fire solver.
     pub fire: FluidParams,

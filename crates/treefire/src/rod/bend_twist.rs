@@ -1,21 +1,21 @@
-//! Bend–twist constraint between a parent and a child element ([KS16] §4.2,
+//! Bend–twist constraint between a parent and a child element ([KS16 §4.2],
 //! Eq. 29–40), in XPBD form.
 //!
-//! The discrete Darboux vector Ω = Im(q̄_p·q_c) ([KS16] Eq. 29, without the 2/l̄
+//! The discrete Darboux vector Ω = Im(q̄_p·q_c) ([KS16 Eq. 29], without the 2/l̄
 //! factor, which goes into the compliance) must equal its rest value Ω0 (up to
 //! the double cover, see [`bend_twist_violation`]). Its
 //! gradients are ∂(λ·Ω)/∂q_c = q_p·λ̂ and ∂(λ·Ω)/∂q_p = −q_c·λ̂ (λ̂ the pure
 //! quaternion of λ), both of norm |λ| for unit quaternions, which gives the
-//! corrections of [KS16] Eq. 40 with the XPBD compliance in the denominator.
+//! corrections of [KS16 Eq. 40] with the XPBD compliance in the denominator.
 
 use glam::{Quat, Vec3};
 
 /// C = Ω − Ω0 in the parent's frame: x, y bending about d1, d2, z twist about d3. Unitless.
 ///
-/// Double cover ([KS16] Eq. 34): q_c and −q_c are the same frame. [KS16] picks
-/// the closer of ±Ω0; departure from [KS16]: we flip Ω instead when the scalar
+/// Double cover ([KS16 Eq. 34]): q_c and −q_c are the same frame. \[KS16\] picks
+/// the closer of ±Ω0; departure from \[KS16\]: we flip Ω instead when the scalar
 /// part of w = q̄_p·q_c is negative (w and −w are the same relative rotation, and
-/// rest rotations are below 180°). The [KS16] test is ambiguous when Ω0 is small
+/// rest rotations are below 180°). The \[KS16\] test is ambiguous when Ω0 is small
 /// (|Ω − Ω0| ≈ |Ω + Ω0| near Ω = 0), which silently undid the gravity preload
 /// of straight branches.
 #[inline]
@@ -27,7 +27,7 @@ pub fn bend_twist_violation(q_p: Quat, q_c: Quat, rest_darboux: Vec3) -> Vec3 {
 }
 
 #[cfg(test)]
-/// One XPBD projection of the bend–twist constraint ([KS16] Eq. 40).
+/// One XPBD projection of the bend–twist constraint ([KS16 Eq. 40]).
 ///
 /// - `q_p`, `q_c`: parent and child orientations; `w_p`, `w_c`: their quaternion
 ///   inverse masses 1/(4·I), (kg m²)⁻¹;

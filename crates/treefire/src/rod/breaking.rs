@@ -1,8 +1,8 @@
-//! Strain and breaking of branches ([P17] §6.3.2, Eq. 15).
+//! Strain and breaking of branches ([P17 §6.3.2], Eq. 15).
 //!
 //! Strain of a joint (the particle a where element e meets its parent): the
 //! larger of
-//! - the stretch–shear strain |C_ss − C_in| = |Rᵀ((x_b − x_a)/l − d3) − C_in| ([KS16]
+//! - the stretch–shear strain |C_ss − C_in| = |Rᵀ((x_b − x_a)/l − d3) − C_in| (\[KS16\]
 //!   Eq. 31), less the strain C_in the element carries under gravity in the input
 //!   shape ([`RodState::preload`]), and
 //! - the bend–twist surface strain |κ − κ_in|·r = 2|Ω − Ω_in|/l̄ · r (curvature
@@ -10,7 +10,7 @@
 //!   measured from the *input* shape Ω_in, not from the stress-free Ω0 of the
 //!   preload. The input shape is the tree as it stood under its own weight (a
 //!   scan or a digitising of a standing tree), so it is known to bear that load;
-//!   [P17] Eq. 15 judges what fire, wind and pulls add to it. Against Ω0, the
+//!   [P17 Eq. 15] judges what fire, wind and pulls add to it. Against Ω0, the
 //!   gravity load alone exceeded Eq. 15's ε_max = c_d/d on thick limbs (an 18 m
 //!   scan-like tree: 33 joints at up to 2.9 ε_max at rest, a trunk at 4 MPa against
 //!   an ε_max of 1.4 MPa for d = 0.57 m) — Eq. 15 makes thick wood weak, by design,
@@ -19,7 +19,7 @@
 //!
 //! in units of `RodParams::strain_unit`. A particle's strain is the largest of the
 //! joints at it. A joint breaks when its strain exceeds ε_max of the particle
-//! ([P17] Eq. 15); the element and its subtree then fall free.
+//! ([P17 Eq. 15]); the element and its subtree then fall free.
 
 use rayon::prelude::*;
 
@@ -28,7 +28,7 @@ use super::RodState;
 /// Elements per rayon task in [`RodState::joint_strains`].
 const STRAIN_GRAIN: usize = 2048;
 
-/// [P17] Eq. 15: ε_max = c_d/d · (1 − (ΣM0 − ΣM)/ΣM0) = c_d/d · ΣM/ΣM0.
+/// [P17 Eq. 15]: ε_max = c_d/d · (1 − (ΣM0 − ΣM)/ΣM0) = c_d/d · ΣM/ΣM0.
 ///
 /// - `c_d`: maximum-strain coefficient, m;
 /// - `d`: branch thickness (diameter) at the particle, m;
@@ -86,7 +86,7 @@ impl RodState {
     }
 
     /// Breaks every joint whose strain (in units of `unit`) exceeds ε_max of its
-    /// particle ([P17] Eq. 15). `mass`, `mass0` are ΣM and ΣM0 of each particle's
+    /// particle ([P17 Eq. 15]). `mass`, `mass0` are ΣM and ΣM0 of each particle's
     /// surface elements (`None`: unburnt). Returns the number of joints broken.
     pub fn break_overstrained(&mut self, c_d: f32, unit: f32, mass: Option<(&[f32], &[f32])>) -> usize {
         let mut joint = vec![0.0; self.element_count()];

@@ -2,7 +2,7 @@
 //! dynamics using Lagrange multipliers"; applied to stiff rods by Deul et al.
 //! 2018, "Direct position-based solver for stiff rods").
 //!
-//! Departure from [KS16]: [KS16] projects the constraints one by one
+//! Departure from \[KS16\]: \[KS16\] projects the constraints one by one
 //! (Gauss–Seidel). For wood (E ≈ 8 GPa) that converges far too slowly: a 1 m,
 //! 20-element cantilever sagged 7–190× more than beam theory at 10–40 substeps
 //! with one sweep each (measured, docs/physics.md "Rod dynamics"). Instead every
@@ -16,8 +16,8 @@
 //! exactly. Each element e owns a 6-DoF "body" (its child particle x_b and the
 //! rotation vector of its quaternion q_e) and one 6-row "joint" to its parent
 //! element (or to the ground for elements leaving the pinned root): the
-//! stretch–shear constraint C = R_eᵀ((x_b − x_a)/l − d3) ([KS16] Eq. 31, material
-//! frame) and the bend–twist constraint C = Ω − Ω0 ([KS16] Eq. 29). Since x_a is
+//! stretch–shear constraint C = R_eᵀ((x_b − x_a)/l − d3) ([KS16 Eq. 31], material
+//! frame) and the bend–twist constraint C = Ω − Ω0 ([KS16 Eq. 29]). Since x_a is
 //! the parent element's particle, bodies and joints form a tree, and block
 //! elimination from the tips to the root has no fill-in: O(n) per substep.
 //!
@@ -152,7 +152,7 @@ fn f6(a: Vec3, b: Vec3) -> V6f {
     [a.x, a.y, a.z, b.x, b.y, b.z]
 }
 
-/// ∂Ω/∂θ_c = B·R_pᵀ with B = ½(s·I − \[Ω\]×), w = (Ω, s) = q̄_p·q_c ([KS16] Eq. 29 differentiated
+/// ∂Ω/∂θ_c = B·R_pᵀ with B = ½(s·I − \[Ω\]×), w = (Ω, s) = q̄_p·q_c ([KS16 Eq. 29] differentiated
 /// for a world-frame rotation δθ of q_c; the parent gets −B·R_pᵀ).
 /// When w's scalar part is negative, Ω is taken from −w (see `bend_twist_violation`), and so is B.
 pub fn darboux_jacobian(q_p: Quat, q_c: Quat) -> DMat3 {

@@ -1,4 +1,4 @@
-//! Material frames of rod elements ([P17] §4, Eq. 1; [KS16] §3).
+//! Material frames of rod elements ([P17 §4], Eq. 1; [KS16 §3]).
 //!
 //! A rod element's orientation is a unit quaternion q that rotates the world
 //! basis {e1, e2, e3} onto the directors {d1, d2, d3}; d3 = q·e3·q̄ is the
@@ -9,12 +9,12 @@ use glam::{Quat, Vec3};
 /// Below this |sin| two directions count as (anti)parallel.
 const PARALLEL_EPS: f32 = 1e-6;
 
-/// The k-th director d_k = q·e_k·q̄ of a material frame ([KS16] Eq. 3): k = 0, 1, 2 for d1, d2, d3.
+/// The k-th director d_k = q·e_k·q̄ of a material frame ([KS16 Eq. 3]): k = 0, 1, 2 for d1, d2, d3.
 pub fn director(q: Quat, k: usize) -> Vec3 {
     q * [Vec3::X, Vec3::Y, Vec3::Z][k]
 }
 
-/// The tangent director d3 = q·e3·q̄ ([P17] §4, [KS16]).
+/// The tangent director d3 = q·e3·q̄ ([P17 §4], \[KS16\]).
 pub fn d3(q: Quat) -> Vec3 {
     q * Vec3::Z
 }
@@ -41,7 +41,7 @@ pub fn minimal_rotation(from: Vec3, to: Vec3) -> Quat {
     Quat::from_axis_angle(axis, c.length().atan2(d))
 }
 
-/// Initial orientation of a rod element from its parent's ([P17] Eq. 1):
+/// Initial orientation of a rod element from its parent's ([P17 Eq. 1]):
 /// u_n = R(d3_{n−1} × ĥ_n, ∠(h_n, h_{n−1})) u_{n−1}.
 ///
 /// `u_prev` is the parent element's unit quaternion u_{n−1}, `h_n` the new edge
@@ -54,16 +54,16 @@ pub fn transported_frame(u_prev: Quat, h_n: Vec3) -> Quat {
     (r * u_prev).normalize()
 }
 
-/// Orientation of a root element (no parent): the minimal rotation of e3 onto the edge ([P17] §4).
+/// Orientation of a root element (no parent): the minimal rotation of e3 onto the edge ([P17 §4]).
 pub fn root_frame(h: Vec3) -> Quat {
     minimal_rotation(Vec3::Z, h.normalize())
 }
 
-/// Discrete Darboux vector Ω = Im(q̄_parent · q_child) ([KS16] Eq. 29, without the 2/l̄ factor).
+/// Discrete Darboux vector Ω = Im(q̄_parent · q_child) ([KS16 Eq. 29], without the 2/l̄ factor).
 ///
 /// Components (x, y) are bending about d1, d2 and z is twist about d3, all in the
 /// parent's material frame. Multiply by 2/l̄ (l̄ the mean rest length of the two
-/// elements) for the curvature in m⁻¹ of [KS16].
+/// elements) for the curvature in m⁻¹ of \[KS16\].
 pub fn darboux(q_parent: Quat, q_child: Quat) -> Vec3 {
     let w = q_parent.conjugate() * q_child;
     Vec3::new(w.x, w.y, w.z)

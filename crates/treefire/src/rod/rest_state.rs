@@ -1,4 +1,4 @@
-//! Rest state of the Cosserat rods built from a tree graph ([P17] §4, [KS16]).
+//! Rest state of the Cosserat rods built from a tree graph ([P17 §4], \[KS16\]).
 //!
 //! Graph nodes become particles, edges become rod elements. Element `e`
 //! joins particle `a = parent(e + 1)` to particle `b = e + 1` (the element index
@@ -46,16 +46,16 @@ pub struct RodRestState {
     pub elem_b: Vec<u32>,
     /// Rest length |x_b − x_a| of each element, m.
     pub rest_length: Vec<f32>,
-    /// Rest orientation (unit quaternion) of each element: d3 = q·e3·q̄ ∥ x_b − x_a ([P17] Eq. 1).
+    /// Rest orientation (unit quaternion) of each element: d3 = q·e3·q̄ ∥ x_b − x_a ([P17 Eq. 1]).
     pub rest_q: Vec<Quat>,
     /// Parent element of each element, or [`NO_ELEMENT`] for elements leaving the root.
     pub parent_element: Vec<u32>,
     /// Bend–twist pairs: (parent element, child element), one per element with a parent.
     pub pair: Vec<[u32; 2]>,
-    /// Rest Darboux vector Ω0 = Im(q̄_parent · q_child) of each pair ([KS16] Eq. 29
+    /// Rest Darboux vector Ω0 = Im(q̄_parent · q_child) of each pair ([KS16 Eq. 29]
     /// without the 2/l̄ factor; x, y bending, z twist, in the parent's frame).
     pub rest_darboux: Vec<Vec3>,
-    /// Mean rest length l̄ = (l_parent + l_child)/2 of each pair, m; the [KS16]
+    /// Mean rest length l̄ = (l_parent + l_child)/2 of each pair, m; the \[KS16\]
     /// curvature is 2·Ω0 / l̄.
     pub pair_mean_length: Vec<f32>,
 }
@@ -63,7 +63,7 @@ pub struct RodRestState {
 impl RodRestState {
     /// Builds the rest state of `graph` with wood density `wood_density` (kg m⁻³).
     ///
-    /// Quaternions follow [P17] Eq. 1 from the root outward (the breadth-first node
+    /// Quaternions follow [P17 Eq. 1] from the root outward (the breadth-first node
     /// order guarantees the parent element is done first); elements leaving the root
     /// take the minimal rotation of e3 onto their edge.
     pub fn from_tree(graph: &TreeGraph, wood_density: f32) -> Self {

@@ -1,12 +1,12 @@
-//! The rod state of one tree and its XPBD substep loop ([KS16], [P17] §4, §6.3.2).
+//! The rod state of one tree and its XPBD substep loop (\[KS16\], [P17 §4], §6.3.2).
 //!
 //! XPBD with substeps (Macklin et al. 2016, 2019): every frame is split into
 //! `substeps` substeps; the Lagrange multipliers start at zero in every substep,
 //! so none are stored. One substep:
-//! 1. predict: v += h·(g + f/m), x += h·v; q += ½·h·ω̂·q ([KS16] Eq. 18–20);
+//! 1. predict: v += h·(g + f/m), x += h·v; q += ½·h·ω̂·q ([KS16 Eq. 18–20]);
 //! 2. solve all stretch–shear and bend–twist constraints at once with the
 //!    tree-structured direct solver ([`super::direct`]; the departure from
-//!    [KS16]'s Gauss–Seidel is explained there; the user's grab is one more
+//!    \[KS16\]'s Gauss–Seidel is explained there; the user's grab is one more
 //!    compliant constraint in that solve), then project the contacts (PBD);
 //! 3. velocities from the positions: v = (x − x_old)/h, ω = 2·Im(q·q̄_old)/h.
 //!
@@ -122,7 +122,7 @@ pub struct RodState {
     pub ss_alpha: Vec<[f32; 2]>,
     /// False once the element's joint has broken.
     pub joint_alive: Vec<bool>,
-    /// Stress-free Darboux vector of each joint ([KS16] Eq. 29 without 2/l̄; preloaded by [`RodState::preload`]).
+    /// Stress-free Darboux vector of each joint ([KS16 Eq. 29] without 2/l̄; preloaded by [`RodState::preload`]).
     pub joint_darboux: Vec<Vec3>,
     /// Darboux vector of each joint in the input shape (before [`RodState::preload`]):
     /// the loaded shape the tree is known to bear; breaking measures strain from it.

@@ -1,10 +1,10 @@
 //! Physical stiffness of a round wooden rod element and the XPBD compliances
-//! built from it ([P17] §6.3.2, [KS16] §4; XPBD: Macklin et al. 2016).
+//! built from it ([P17 §6.3.2], [KS16 §4]; XPBD: Macklin et al. 2016).
 //!
 //! A rod of radius r has cross-section A = πr², second moment I = πr⁴/4 and
 //! polar moment J = πr⁴/2. Its elastic energy per unit length is
 //! ½(G·A·γ₁² + G·A·γ₂² + E·A·γ₃²) for the stretch–shear strain γ and
-//! ½(E·I·κ₁² + E·I·κ₂² + G·J·κ₃²) for the bend–twist strain κ ([KS16] §4).
+//! ½(E·I·κ₁² + E·I·κ₂² + G·J·κ₃²) for the bend–twist strain κ ([KS16 §4]).
 //! XPBD writes an energy ½·Cᵀα⁻¹C in the constraint C, so the compliance α of
 //! each constraint follows from the stiffness and the discretisation below.
 
@@ -29,7 +29,7 @@ pub fn polar_moment(r: f32) -> f32 {
 }
 
 /// Compliances [shear, stretch] of a stretch–shear constraint C = (x_b − x_a)/l − d3
-/// ([KS16] Eq. 31) of rest length `l` (m) and radius `r` (m), in (N m)⁻¹:
+/// ([KS16 Eq. 31]) of rest length `l` (m) and radius `r` (m), in (N m)⁻¹:
 /// the element's energy is ½·l·Σ K_k γ_k², so α_k = 1 / (l · K_k) with K = (G·A, G·A, E·A).
 #[inline]
 pub fn stretch_shear_compliance(e: f32, g: f32, r: f32, l: f32) -> [f32; 2] {
@@ -38,7 +38,7 @@ pub fn stretch_shear_compliance(e: f32, g: f32, r: f32, l: f32) -> [f32; 2] {
 }
 
 /// Compliances [bend, twist] of a bend–twist constraint C = Ω − Ω0 on the
-/// (curvature-free) Darboux vector Ω = Im(q̄_p q_c) ([KS16] Eq. 29–32).
+/// (curvature-free) Darboux vector Ω = Im(q̄_p q_c) ([KS16 Eq. 29–32]).
 ///
 /// The curvature is κ = 2Ω/l̄ (l̄ the mean rest length of the two elements, m), and
 /// the joint's energy is ½·l̄·Σ K_k κ_k² = ½·(4/l̄)·Σ K_k Ω_k², so α_k = l̄ / (4 K_k)
@@ -51,7 +51,7 @@ pub fn bend_twist_compliance(e: f32, g: f32, r: f32, mean_length: f32) -> [f32; 
 /// Moment of inertia of a solid cylinder segment of mass `m` (kg), radius `r`
 /// and length `l` (m) about a diameter through its centre, m(3r² + l²)/12, kg m².
 ///
-/// The quaternion of an element carries this inertia (a scalar: [KS16] treats q
+/// The quaternion of an element carries this inertia (a scalar: \[KS16\] treats q
 /// with one inverse mass). The l²/12 part is the rigid-segment inertia; it keeps
 /// the orientation from being much lighter than the particles it is coupled to
 /// (which would slow Gauss–Seidel down badly) and adds only ≈ (l/L)²·0.3 to the

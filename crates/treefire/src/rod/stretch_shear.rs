@@ -1,9 +1,9 @@
-//! Stretch–shear constraint of one rod element ([KS16] §4.1, Eq. 31–37), in
+//! Stretch–shear constraint of one rod element ([KS16 §4.1], Eq. 31–37), in
 //! XPBD form.
 //!
-//! C(x_a, x_b, q) = (x_b − x_a)/l − d3(q), d3 = q·e3·q̄ ([KS16] Eq. 31): the
+//! C(x_a, x_b, q) = (x_b − x_a)/l − d3(q), d3 = q·e3·q̄ ([KS16 Eq. 31]): the
 //! edge, scaled by the rest length, must equal the element's tangent director.
-//! The corrections are [KS16] Eq. 37 with the XPBD compliance added to the
+//! The corrections are [KS16 Eq. 37] with the XPBD compliance added to the
 //! denominator: Δx_a = −w_a/l · Δλ, Δx_b = +w_b/l · Δλ, Δq = 2·w_q · Δλ̂·q·e3
 //! (the "q·ē3" rotation term of Eq. 37; Δλ̂ the pure quaternion of Δλ).
 
@@ -25,14 +25,14 @@ pub struct StretchShearCorrection {
     pub violation: Vec3,
 }
 
-/// Constraint value C = (x_b − x_a)/l − d3(q) ([KS16] Eq. 31), world frame, unitless.
+/// Constraint value C = (x_b − x_a)/l − d3(q) ([KS16 Eq. 31]), world frame, unitless.
 #[inline]
 pub fn stretch_shear_violation(x_a: Vec3, x_b: Vec3, q: Quat, l: f32) -> Vec3 {
     (x_b - x_a) / l - q * Vec3::Z
 }
 
 #[cfg(test)]
-/// One XPBD projection of the stretch–shear constraint ([KS16] Eq. 37).
+/// One XPBD projection of the stretch–shear constraint ([KS16 Eq. 37]).
 ///
 /// - `x_a`, `x_b`: particle positions, m; `w_a`, `w_b`: their inverse masses, kg⁻¹;
 /// - `q`: element orientation; `w_q`: its quaternion inverse mass 1/(4·I), (kg m²)⁻¹;
@@ -41,7 +41,7 @@ pub fn stretch_shear_violation(x_a: Vec3, x_b: Vec3, q: Quat, l: f32) -> Vec3 {
 ///
 /// The constraint is solved component-wise in the material frame so that shear
 /// (d1, d2; stiffness G·A) and stretch (d3; E·A) have their own compliance.
-/// Departure from [KS16]: a unit quaternion cannot change |d3|, so the stretch
+/// Departure from \[KS16\]: a unit quaternion cannot change |d3|, so the stretch
 /// component gets no quaternion term (its 4·w_q is dropped from the denominator
 /// and no Δq along d3 is made, which normalisation would discard anyway); this
 /// keeps the effective stretch stiffness equal to E·A.

@@ -1,4 +1,4 @@
-//! The skeletal tree graph G = {N, H} of [P17] §4: nodes with a position and a
+//! The skeletal tree graph G = {N, H} of [P17 §4]: nodes with a position and a
 //! radius, edges parent → child, one root.
 //!
 //! A [`TreeGraph`] is always valid: it can only be made through
@@ -37,7 +37,7 @@ pub struct TreeNode {
     pub radius: f32,
 }
 
-/// A leaf attached to a node ([P17] §6.3.3, §7.0.3).
+/// A leaf attached to a node ([P17 §6.3.3], §7.0.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Leaf {
     /// Index of the node (particle) the leaf hangs on.

@@ -1,4 +1,4 @@
-//! Tree input ([P17] §4): the skeletal graph, importers for real tree data, and
+//! Tree input ([P17 §4]): the skeletal graph, importers for real tree data, and
 //! a procedural generator.
 //!
 //! - [`graph`]: [`TreeGraph`], always valid once built.

@@ -1,6 +1,6 @@
 //! `treefire bench fire`: times the grid fire solver on a plume scene
 //! (64³ velocity + 128³ scalars, one fire emitter) or on the Fig. 1 scene of
-//! [P17] Table 1 (`--scene tree`: a burning 8.7k-particle tree, TF = sources
+//! [P17 Table 1] (`--scene tree`: a burning 8.7k-particle tree, TF = sources
 //! splatted + fluid step) and prints the milliseconds per step of each stage,
 //! for one thread and for all cores (or `--threads N`), for the dense solver
 //! and with active tiles (`--mode dense|sparse|both`).
@@ -50,7 +50,7 @@ pub struct BenchFireArgs {
     #[arg(long, default_value = "both")]
     pub mode: String,
     /// Scene: plume (one fire emitter in an empty 3.2 m box) or tree (the Fig. 1 row
-    /// of [P17] Table 1: a burning 8.7k-particle deciduous tree).
+    /// of [P17 Table 1]: a burning 8.7k-particle deciduous tree).
     #[arg(long, default_value = "plume")]
     pub scene: String,
     /// Warm-up steps before timing (default 10 for the plume, 150 for the tree so it burns).

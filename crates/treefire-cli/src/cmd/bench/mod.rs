@@ -1,4 +1,4 @@
-//! `treefire bench`: with no subcommand the scenes of [P17] Table 1
+//! `treefire bench`: with no subcommand the scenes of [P17 Table 1]
 //! ([`table1`]); `bench fire` the fire solver alone ([`fire`]); `bench rods`
 //! the rod solver ([`rods`]).
 

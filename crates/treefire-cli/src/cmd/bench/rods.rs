@@ -1,5 +1,5 @@
 //! `treefire bench rods`: wall-clock cost of the rod solver per 30 ms frame for
-//! generated trees of about 1k, 9k and 23k particles ([P17] Table 1 sizes), at
+//! generated trees of about 1k, 9k and 23k particles ([P17 Table 1] sizes), at
 //! one and two threads.
 
 use std::time::Instant;

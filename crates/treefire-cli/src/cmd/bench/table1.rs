@@ -1,4 +1,4 @@
-//! `treefire bench`: the scenes of [P17] Table 1 (rows of Figs. 10, 1, 9 and 14) at
+//! `treefire bench`: the scenes of [P17 Table 1] (rows of Figs. 10, 1, 9 and 14) at
 //! their sizes, burning, timed per stage (TF fire, TT tree dynamics, TC combustion:
 //! median ms per 30 ms frame after warm-up, from `World::timings`) beside the
 //! paper's Titan X figures, plus the memory bandwidth each hot kernel achieves

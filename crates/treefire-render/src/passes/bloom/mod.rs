@@ -1,4 +1,4 @@
-//! Bloom ([P17] §7.0.1): bright pass into a half-resolution target, then a
+//! Bloom ([P17 §7.0.1]): bright pass into a half-resolution target, then a
 //! separable two-pass Gaussian blur (horizontal A → B, vertical B → A).
 
 use bytemuck::{Pod, Zeroable};

@@ -1,4 +1,4 @@
-//! Leaf pass ([P17] §7.0.3): instanced quads, one per leaf, coloured and sized
+//! Leaf pass ([P17 §7.0.3]): instanced quads, one per leaf, coloured and sized
 //! by its [`treefire::combustion::LeafState`].
 
 use crate::gpu;

@@ -1,4 +1,4 @@
-//! Branch mesh pass ([P17] §7.0.3): indexed triangles of every tree with a
+//! Branch mesh pass ([P17 §7.0.3]): indexed triangles of every tree with a
 //! per-vertex state (char, ember temperature, surface temperature, burnt fraction).
 
 use crate::gpu;

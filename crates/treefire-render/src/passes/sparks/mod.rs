@@ -1,4 +1,4 @@
-//! Spark pass ([P17] §7.0.1): the CPU sparks of [`crate::sparks`] as additive,
+//! Spark pass ([P17 §7.0.1]): the CPU sparks of [`crate::sparks`] as additive,
 //! camera-facing point sprites, depth-tested against the scene.
 
 use crate::gpu;

@@ -1,4 +1,4 @@
-//! Volumetric fire pass ([P17] §7.0.1): the fluid's temperature excess and
+//! Volumetric fire pass ([P17 §7.0.1]): the fluid's temperature excess and
 //! smoke, uploaded each frame as one two-channel 3D texture (half floats), ray
 //! marched in a full-screen pass against the scene depth.
 

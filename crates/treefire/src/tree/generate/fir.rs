@@ -1,4 +1,4 @@
-//! The `fir` preset ([P17] Fig. 10): a conifer with a straight monopodial
+//! The `fir` preset ([P17 Fig. 10]): a conifer with a straight monopodial
 //! trunk and whorls of near-horizontal, slightly drooping branches that get
 //! shorter toward the top (a cone-shaped crown), each carrying branchlets in
 //! its own, roughly horizontal plane (the flat sprays of *Abies*), and those

@@ -1,4 +1,4 @@
-//! Leaves on the terminal twigs ([P17] §6.3.3 burns them as separate fuel).
+//! Leaves on the terminal twigs ([P17 §6.3.3] burns them as separate fuel).
 //!
 //! Candidate nodes are those on branches that carry no other branch, in the
 //! outer `zone` fraction of the twig (the tip included). Each leaf picks a

@@ -1,4 +1,4 @@
-//! Procedural trees, deterministic by seed: the presets `fir` ([P17] Fig. 10),
+//! Procedural trees, deterministic by seed: the presets `fir` ([P17 Fig. 10]),
 //! `deciduous`, `bush` (Fig. 11) and `stick` (Fig. 12).
 //!
 //! Pipeline of [`generate`]:
@@ -58,10 +58,10 @@ pub struct GeneratorSpec {
     /// Random seed (default 0); the same seed gives the same tree.
     pub seed: u64,
     /// Node (particle) count, in [5, 200 000]; the result has exactly this many
-    /// nodes. Default: [P17] Table 1 for the preset (fir 900, deciduous 8700,
+    /// nodes. Default: [P17 Table 1] for the preset (fir 900, deciduous 8700,
     /// bush 1300, stick 5).
     pub particles: Option<usize>,
-    /// Leaf count, exactly; 0 = none. Default: the preset's [P17] Table 1 ratio
+    /// Leaf count, exactly; 0 = none. Default: the preset's [P17 Table 1] ratio
     /// times the particle count (fir 4.44, deciduous 1.26, bush 1.54 per
     /// particle; the stick has none and accepts only 0).
     pub leaves: Option<usize>,

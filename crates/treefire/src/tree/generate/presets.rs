@@ -1,9 +1,9 @@
 //! The presets: what each grows and its documented defaults.
 //!
-//! Sizes fit the scenes of [P17]: the fire grid of §7.0.1 is 64³ velocity
+//! Sizes fit the scenes of \[P17\]: the fire grid of §7.0.1 is 64³ velocity
 //! cells at dx = 5–10 cm, i.e. a 3.2–6.4 m box, so the trees default to 4.5 m
 //! (room for flames above them in a 6.4 m box) and the bush to 1.5 m.
-//! Default particle and leaf counts are those of [P17] Table 1: the fir of
+//! Default particle and leaf counts are those of [P17 Table 1]: the fir of
 //! Fig. 10 (0.9k particles, 4k leaves), the tree of Fig. 1 (8.7k, 11k), the
 //! bush of Fig. 11 (1.3k, 2k) and the stick of Fig. 12 (5 particles, no
 //! leaves); a different particle count scales the default leaf count in
@@ -23,13 +23,13 @@ use super::skeleton::Skeleton;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
-    /// A conifer ([P17] Fig. 10): monopodial trunk, whorls of drooping branches.
+    /// A conifer ([P17 Fig. 10]): monopodial trunk, whorls of drooping branches.
     Fir,
     /// A broadleaf tree: a short trunk forking into a spreading, sympodial crown.
     Deciduous,
-    /// A bush ([P17] Fig. 11): many stems from the base, dense and low.
+    /// A bush ([P17 Fig. 11]): many stems from the base, dense and low.
     Bush,
-    /// A straight wooden dowel ([P17] Fig. 12), see [`super::StickSpec`].
+    /// A straight wooden dowel ([P17 Fig. 12]), see [`super::StickSpec`].
     Stick,
 }
 
@@ -50,7 +50,7 @@ impl Preset {
     /// The preset's defaults.
     pub fn defaults(self) -> PresetDefaults {
         match self {
-            // [P17] Fig. 10: 0.9k particles, 4k leaves (needle clusters).
+            // [P17 Fig. 10]: 0.9k particles, 4k leaves (needle clusters).
             Preset::Fir => PresetDefaults {
                 particles: 900,
                 leaves_per_particle: 4000.0 / 900.0,
@@ -60,7 +60,7 @@ impl Preset {
                 leaf_area: 8e-4,
                 leaf_zone: 0.8,
             },
-            // [P17] Fig. 1: 8.7k particles, 11k leaves.
+            // [P17 Fig. 1]: 8.7k particles, 11k leaves.
             Preset::Deciduous => PresetDefaults {
                 particles: 8700,
                 leaves_per_particle: 11_000.0 / 8700.0,
@@ -70,7 +70,7 @@ impl Preset {
                 leaf_area: 3e-3,
                 leaf_zone: 0.4,
             },
-            // [P17] Fig. 11: 1.3k particles, 2k leaves.
+            // [P17 Fig. 11]: 1.3k particles, 2k leaves.
             Preset::Bush => PresetDefaults {
                 particles: 1300,
                 leaves_per_particle: 2000.0 / 1300.0,
@@ -80,7 +80,7 @@ impl Preset {
                 leaf_area: 1.5e-3,
                 leaf_zone: 0.5,
             },
-            // [P17] Fig. 12: 5 particles, no leaves.
+            // [P17 Fig. 12]: 5 particles, no leaves.
             Preset::Stick => PresetDefaults {
                 particles: 5,
                 leaves_per_particle: 0.0,
@@ -99,7 +99,7 @@ impl Preset {
 pub struct PresetDefaults {
     /// Node (particle) count.
     pub particles: usize,
-    /// Default leaves per particle ([P17] Table 1 NL / NP of the figure).
+    /// Default leaves per particle ([P17 Table 1] NL / NP of the figure).
     pub leaves_per_particle: f32,
     /// Height, metres.
     pub height: f32,

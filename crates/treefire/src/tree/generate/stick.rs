@@ -1,4 +1,4 @@
-//! The `stick` preset ([P17] Fig. 12): a straight wooden dowel, the sample
+//! The `stick` preset ([P17 Fig. 12]): a straight wooden dowel, the sample
 //! of the paper's comparison with real wood burnt by a Bunsen burner.
 
 use glam::Vec3;
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::tree::graph::{RawTree, TreeNode};
 
 /// Geometry of the `stick` preset. Defaults: 0.3 m long, 5 mm radius, upright
-/// (the sample of [P17] Fig. 12; the paper's "skewed" sample is the same stick
+/// (the sample of [P17 Fig. 12]; the paper's "skewed" sample is the same stick
 /// tilted, e.g. `tilt_deg = 45`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
