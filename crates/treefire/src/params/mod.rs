@@ -280,7 +280,7 @@ declare_params! {
             slider: None, meaning: "Smagorinsky constant of the sub-grid eddy diffusivity of T and S (0 = off, as [P17])",
         }
         turbulent_prandtl: f32 = 0.5 => real(0.1, 10.0), unit "" {
-            symbol: "Pr_t", eq: "", source: "[M13]; docs/physics.md, \"Plume model\"",
+            symbol: "Pr_t", eq: "", source: "[M13]; docs/physics.md, \"Sub-grid plume model\"",
             slider: None, meaning: "turbulent Prandtl (and Schmidt) number of the eddy diffusivity",
         }
         /// Where α_t would need more, it is capped at eddy_substeps·h²/(6·dt)
@@ -290,7 +290,7 @@ declare_params! {
             slider: None, meaning: "most explicit substeps of the eddy diffusion per step",
         }
         ideal_gas_buoyancy: bool = true => any, unit "" {
-            symbol: "", eq: "", source: "docs/physics.md, \"Plume model\"",
+            symbol: "", eq: "", source: "docs/physics.md, \"Sub-grid plume model\"",
             slider: None, meaning: "ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of [P17]'s Boussinesq β·ΔT",
         }
         /// 0 turns them off (docs/physics.md "Active tiles": they change the flow

@@ -60,6 +60,8 @@ fn toml_table<T: serde::Serialize>(v: &T) -> toml::Table {
 fn toml_value(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => format!("\"{s}\""),
+        // Parameters are f32: the shortest f32 form (0.03, not 0.029999999329447746).
+        toml::Value::Float(f) => format!("{:?}", *f as f32),
         other => other.to_string(),
     }
 }
