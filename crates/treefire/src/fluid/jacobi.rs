@@ -173,7 +173,7 @@ impl JacobiRings {
 /// [`wavefront`] compiled for AVX2 (8 lanes instead of 4; the same operations,
 /// so bit-identical).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
 fn wavefront_avx2(
     src: Option<&[f32]>,

@@ -10,6 +10,9 @@ use super::grid::{balanced_cuts, Dims};
 use super::sample::sample_clamped;
 use super::solver::FluidSolver;
 
+#[cfg(target_arch = "x86_64")]
+mod sse2;
+
 /// Density of air used to turn joules into kelvin. kg m⁻³ (dry air, ~20 °C, 1 atm).
 pub const AIR_DENSITY: f32 = 1.2;
 /// Specific heat capacity of air at constant pressure. J kg⁻¹ K⁻¹.
@@ -153,35 +156,7 @@ fn scatter_interior(run: &mut [f32], lo: usize, p: &Interior, val: (Vec4, Vec4),
     let off = interior_offsets(d);
     if p.base >= lo && p.base + off[7] - lo < run.len() {
         let r = &mut run[p.base - lo..=p.base + off[7] - lo];
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{
-                __m128, _mm_add_ps, _mm_castpd_ps, _mm_castps_pd, _mm_load_sd, _mm_movehl_ps, _mm_store_sd,
-            };
-            let (v0, v1) = (__m128::from(val.0), __m128::from(val.1));
-            // The x-neighbours of each corner pair are adjacent: one
-            // two-lane add per pair (corners 0-1, 2-3, 4-5, 6-7), the same
-            // IEEE addition per cell as the scalar loop below.
-            // SAFETY: SSE2 is part of x86-64; `r` holds cells 0..=off[7], and
-            // each pair o, o + 1 has o + 1 ≤ off[7], so every 8-byte access
-            // is inside `r`.
-            unsafe {
-                let r = r.as_mut_ptr();
-                let add2 = |o: usize, v: __m128| {
-                    let q = r.add(o) as *mut f64;
-                    let sum = _mm_add_ps(_mm_castpd_ps(_mm_load_sd(q)), v);
-                    _mm_store_sd(q, _mm_castps_pd(sum));
-                };
-                add2(off[0], v0);
-                add2(off[2], _mm_movehl_ps(v0, v0));
-                add2(off[4], v1);
-                add2(off[6], _mm_movehl_ps(v1, v1));
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        for (&o, x) in off.iter().zip(val.0.to_array().into_iter().chain(val.1.to_array())) {
-            r[o] += x;
-        }
+        add_corners(r, &off, val);
         return;
     }
     // Corners on both sides of the run's ends (few points): `scatter`'s per-corner tests.
@@ -197,26 +172,38 @@ fn scatter_interior(run: &mut [f32], lo: usize, p: &Interior, val: (Vec4, Vec4),
 fn split3_inside(g: Vec3) -> ((isize, f32), (isize, f32), (isize, f32)) {
     debug_assert!(g.is_finite() && g.cmpge(Vec3::splat(-1.0)).all());
     #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{
-            __m128i, _mm_add_ps, _mm_cvtepi32_ps, _mm_cvttps_epi32, _mm_set1_ps, _mm_setr_ps, _mm_storeu_ps,
-            _mm_storeu_si128, _mm_sub_ps,
-        };
-        let (mut f, mut t) = ([0i32; 4], [0.0f32; 4]);
-        // SAFETY: SSE2 is part of x86-64; `f` and `t` hold four values each.
-        unsafe {
-            let v = _mm_setr_ps(g.x, g.y, g.z, 0.0);
-            let one = _mm_set1_ps(1.0);
-            // (g + 1) truncated − 1 = floor(g) for g ≥ −1, as `split`.
-            let fi = _mm_cvttps_epi32(_mm_add_ps(v, one));
-            let fl = _mm_sub_ps(_mm_cvtepi32_ps(fi), one);
-            _mm_storeu_si128(f.as_mut_ptr() as *mut __m128i, fi);
-            _mm_storeu_ps(t.as_mut_ptr(), _mm_sub_ps(v, fl));
-        }
-        ((f[0] as isize - 1, t[0]), (f[1] as isize - 1, t[1]), (f[2] as isize - 1, t[2]))
-    }
+    return sse2::split3(g);
     #[cfg(not(target_arch = "x86_64"))]
+    split3_scalar(g)
+}
+
+/// The scalar reference of [`split3_inside`]: `split` per axis.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn split3_scalar(g: Vec3) -> ((isize, f32), (isize, f32), (isize, f32)) {
     (split(g.x), split(g.y), split(g.z))
+}
+
+/// Adds the corner values `val` (corners 0-3, 4-7) to `r[off[c]]`, in corner
+/// order (`r` holds cells 0..=off[7], `off` from [`interior_offsets`]): with SSE2 one two-lane add per x-adjacent pair (`sse2`), else
+/// [`add_corners_scalar`]; the same IEEE addition per cell.
+#[inline(always)]
+fn add_corners(r: &mut [f32], off: &[usize; 8], val: (Vec4, Vec4)) {
+    // SAFETY: `r` holds cells 0..=off[7] and `off` are `interior_offsets`,
+    // whose x-neighbour pairs are adjacent (callers).
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        sse2::add_corners(r, off, val)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    add_corners_scalar(r, off, val);
+}
+
+/// The scalar reference of [`add_corners`].
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn add_corners_scalar(r: &mut [f32], off: &[usize; 8], val: (Vec4, Vec4)) {
+    for (&o, x) in off.iter().zip(val.0.to_array().into_iter().chain(val.1.to_array())) {
+        r[o] += x;
+    }
 }
 
 /// `s·w[c] / k` for the eight weights, two SSE vectors at a time (the same
@@ -621,6 +608,37 @@ mod tests {
                 (None, Some(b)) => assert!(b.valid != u8::MAX, "{p}: an interior point missed"),
                 (None, None) => {}
             }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn sse2_helpers_match_the_scalar_references_bit_for_bit() {
+        // Coordinates from −1 (the lowest a point inside the box reaches) up,
+        // integers, just below and above them, and ragged grid sizes.
+        let gs = [-1.0f32, -0.5, -1e-7, 0.0, 1e-7, 0.999_999_9, 1.0, 2.5, 7.75, 63.999_996, 1e5];
+        for (n, &x) in gs.iter().enumerate() {
+            for &y in &gs {
+                let g = Vec3::new(x, y, gs[(n * 7) % gs.len()]);
+                let (a, b) = (sse2::split3(g), split3_scalar(g));
+                let bits = |s: ((isize, f32), (isize, f32), (isize, f32))| {
+                    [(s.0 .0, s.0 .1.to_bits()), (s.1 .0, s.1 .1.to_bits()), (s.2 .0, s.2 .1.to_bits())]
+                };
+                assert_eq!(bits(a), bits(b), "{g}");
+            }
+        }
+        for d in [Dims::new(2, 2, 2), Dims::new(3, 5, 2), Dims::new(7, 3, 4)] {
+            let off = interior_offsets(d);
+            let val = (Vec4::new(1.0, -2.5, 3.25, 1e-3), Vec4::new(7.0, -0.125, f32::MIN_POSITIVE, -0.0));
+            let start: Vec<f32> = (0..=off[7]).map(|q| q as f32 * 0.37 - 4.0).collect();
+            let (mut x, mut y) = (start.clone(), start);
+            // SAFETY: `x` holds cells 0..=off[7]; `off` are `interior_offsets`.
+            unsafe { sse2::add_corners(&mut x, &off, val) };
+            add_corners_scalar(&mut y, &off, val);
+            assert_eq!(
+                x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
         }
     }
 }

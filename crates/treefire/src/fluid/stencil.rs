@@ -88,7 +88,7 @@ fn slab_apply(
 
 /// [`slab_apply`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 fn slab_apply_avx2(
     f: &[f32],
     rhs: &[f32],

@@ -30,6 +30,15 @@ use super::simd::with_avx2;
 /// Edge of the activity tiles, in samples.
 pub const TILE: usize = 8;
 
+/// The tile segments of a row of `n` samples along x: (segment index,
+/// sample range), [`TILE`] samples each but the last. The loops over a
+/// row's tiles (skip the inactive ones, a SIMD group for a whole segment,
+/// the scalar code for the ragged last one) all walk it.
+#[inline(always)]
+pub(crate) fn tile_segments(n: usize) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+    (0..n.div_ceil(TILE)).map(move |s| (s, s * TILE..((s + 1) * TILE).min(n)))
+}
+
 /// Reach used when a bound is not finite (every tile active).
 const FAR: u8 = u8::MAX;
 

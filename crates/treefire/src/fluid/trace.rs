@@ -27,6 +27,10 @@ use rayon::prelude::*;
 
 use super::grid::Dims;
 use super::sample::{lerp8v, sample_velocity, Stencil};
+use super::simd::simd_enabled;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 
 /// Cell-centred velocity and its grid, as the backtrace samples it.
 #[derive(Clone, Copy)]
@@ -79,8 +83,8 @@ pub fn rk2_displacements(tv: TraceVelocity, dt: f32, back: &mut [Vec3A], fwd: &m
 /// [`rk2_displacements`] for the trace rows (j, k) with `need[j + ny·k] != 0`
 /// only (all rows when `need` is `None`); other rows are left as they are.
 ///
-/// Runs the AVX2 kernel of `rk2_simd` where [`super::simd::simd_enabled`],
-/// else the scalar reference; both give bit-identical values.
+/// Runs the AVX2 kernel of `avx2` where [`simd_enabled`], else the scalar
+/// reference; both give bit-identical values.
 pub fn rk2_displacements_rows(tv: TraceVelocity, dt: f32, back: &mut [Vec3A], fwd: &mut [Vec3A], need: Option<&[u8]>) {
     rows_with(tv, dt, back, fwd, need, true)
 }
@@ -93,10 +97,40 @@ fn rows_with(tv: TraceVelocity, dt: f32, back: &mut [Vec3A], fwd: &mut [Vec3A], 
     let st = Stencil::new(d);
     back[..n].par_chunks_mut(sl).zip(fwd[..n].par_chunks_mut(sl)).enumerate().for_each(|(k, (bs, fs))| {
         let need_k = need.map(|m| &m[d.ny * k..d.ny * (k + 1)]);
-        if !(simd && super::rk2_simd::slab(&st, tv.vel, s, k, need_k, bs, fs)) {
+        if !(simd && slab_avx2(&st, tv.vel, s, k, need_k, bs, fs)) {
             slab_scalar(&st, tv.vel, s, k, need_k, bs, fs);
         }
     });
+}
+
+/// The dispatch of the RK2 kernel: fills the rows of slab `k` (`need_k[j] != 0`,
+/// all when `None`) of `bs`, `fs` (the slab's cells) with the RK2
+/// displacements of [`slab_scalar`], with `avx2::slab`. Returns false (nothing written) when AVX2 is off or the
+/// indices do not fit 32-bit lanes; the caller then runs the scalar slab.
+#[allow(clippy::too_many_arguments)]
+fn slab_avx2(
+    st: &Stencil,
+    vel: &[Vec3A],
+    s: f32,
+    k: usize,
+    need_k: Option<&[u8]>,
+    bs: &mut [Vec3A],
+    fs: &mut [Vec3A],
+) -> bool {
+    let d = st.dims();
+    let sl = d.slab();
+    let fits = d.len() < i32::MAX as usize / 2 && vel.len() >= d.len();
+    if !fits || k >= d.nz || bs.len() < sl || fs.len() < sl || need_k.is_some_and(|m| m.len() < d.ny) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() {
+        // SAFETY: AVX2 is present (`simd_enabled`); `vel` covers the stencil's
+        // array and the slab slices hold a slab (checked above).
+        unsafe { avx2::slab(st, vel, s, k, need_k, bs, fs) };
+        return true;
+    }
+    false
 }
 
 /// The scalar reference of the RK2 displacements of slab `k` (cells `bs`,
@@ -141,10 +175,10 @@ pub(crate) fn axis_lerp(g: f32, n: usize) -> (usize, f32) {
 /// Row (j, k) of a field of `fd` samples at `x = (index + offset)·h`, traced
 /// through a displacement field `disp` on the trace grid `td` (cells of size
 /// `dx`): writes into `out[..td.nx]` the yz-interpolated displacement row,
-/// scaled by `scale` (trace cells → field cells). The x interpolation is
-/// then [`RowLerp::at`].
-#[inline(always)]
-pub(crate) fn blend_row(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, out: &mut [Vec3A]) {
+/// scaled by `scale` (trace cells → field cells). The scalar reference of
+/// [`blend_row_soa`] (tests), which the advection uses.
+#[cfg(test)]
+fn blend_row(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, out: &mut [Vec3A]) {
     let (j0, ty) = axis_lerp(gy, td.ny);
     let (k0, tz) = axis_lerp(gz, td.nz);
     let j1 = (j0 + 1).min(td.ny - 1);
@@ -159,7 +193,7 @@ pub(crate) fn blend_row(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, 
 
 /// [`blend_row`] into component rows `out[0..3]` (x, y, z; each ≥ `td.nx`
 /// long): the same arithmetic, stored one component per row (for the SIMD
-/// interpolation of `simd::row_points8`).
+/// interpolation of `kernels::row_points8`).
 #[inline(always)]
 pub(crate) fn blend_row_soa(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f32, out: [&mut [f32]; 3]) {
     let (j0, ty) = axis_lerp(gy, td.ny);
@@ -171,13 +205,33 @@ pub(crate) fn blend_row_soa(disp: &[Vec3A], td: Dims, gy: f32, gz: f32, scale: f
     let w = [(1.0 - ty) * (1.0 - tz), ty * (1.0 - tz), (1.0 - ty) * tz, ty * tz].map(|v| v * scale);
     let [ox, oy, oz] = out;
     // Eight cells at a time where AVX2 is present (the same values).
-    if super::simd::blend_soa([r00, r10, r01, r11], w, td.nx, [&mut *ox, &mut *oy, &mut *oz]) {
+    if blend_soa([r00, r10, r01, r11], w, td.nx, [&mut *ox, &mut *oy, &mut *oz]) {
         return;
     }
     for i in 0..td.nx {
         let v = w[0] * r00[i] + w[1] * r10[i] + w[2] * r01[i] + w[3] * r11[i];
         (ox[i], oy[i], oz[i]) = (v.x, v.y, v.z);
     }
+}
+
+/// `out[c][i] = (((w0·r0[i] + w1·r1[i]) + w2·r2[i]) + w3·r3[i]).c` for the
+/// first `n` cells of four displacement rows, one component per output row
+/// ([`blend_row_soa`]): the same IEEE operations per value as its
+/// scalar loop (glam's `f32 × Vec3A` then `+`, no fused multiply-add), eight
+/// cells per step with the AoS → SoA transpose done in registers. Returns
+/// false (nothing written) when SIMD is off.
+#[inline(always)]
+fn blend_soa(rows: [&[Vec3A]; 4], w: [f32; 4], n: usize, out: [&mut [f32]; 3]) -> bool {
+    assert!(rows.iter().all(|r| r.len() >= n) && out.iter().all(|o| o.len() >= n));
+    #[cfg(target_arch = "x86_64")]
+    if simd_enabled() {
+        // SAFETY: AVX2 is present (checked); every row holds ≥ n values
+        // (asserted) of glam's 16-byte SSE2 `Vec3A` (`simd` module doc).
+        unsafe { avx2::blend_soa(rows, w, n, out) };
+        return true;
+    }
+    let _ = (rows, w, n, out);
+    false
 }
 
 /// The x interpolation of a blended row: trace-grid x of field sample i is
@@ -199,8 +253,9 @@ impl RowLerp {
     pub(crate) fn params(&self) -> (f32, f32, f32, usize) {
         (self.a, self.b, self.hi, self.bmax)
     }
-    /// [`Self::at`] on a row blended by [`blend_row_soa`] into `row` (x, y, z
-    /// component rows of `hi + 1` values or more): the same value.
+    /// Interpolated value at field sample `i` of a row blended by
+    /// [`blend_row_soa`] into `row` (x, y, z component rows of `hi + 1`
+    /// values or more): the lerp between the two trace values around it.
     #[inline(always)]
     pub(crate) fn at_soa(&self, row: [&[f32]; 3], i: usize) -> Vec3A {
         let g = super::grid::fclamp(i as f32 * self.a + self.b, 0.0, self.hi);
@@ -210,20 +265,11 @@ impl RowLerp {
         let (l, r) = (Vec3A::new(row[0][b], row[1][b], row[2][b]), Vec3A::new(row[0][r], row[1][r], row[2][r]));
         l + t * (r - l)
     }
-    /// Base index of field sample `i` (as [`Self::at`]).
+    /// Base index of field sample `i` (as [`Self::at_soa`]).
     #[inline(always)]
     pub(crate) fn base(&self, i: usize) -> usize {
         let g = super::grid::fclamp(i as f32 * self.a + self.b, 0.0, self.hi);
         (g as usize).min(self.bmax)
-    }
-    /// Interpolated value at field sample `i` of the blended `row`.
-    #[inline(always)]
-    pub(crate) fn at(&self, row: &[Vec3A], i: usize) -> Vec3A {
-        let g = super::grid::fclamp(i as f32 * self.a + self.b, 0.0, self.hi);
-        let b = (g as usize).min(self.bmax);
-        let t = g - b as f32;
-        let (l, r) = (row[b], row[(b + 1).min(row.len() - 1)]);
-        l + t * (r - l)
     }
 }
 
@@ -358,7 +404,7 @@ mod tests {
     /// none, random rows); rows not needed keep their previous values.
     #[test]
     fn simd_displacements_are_bit_identical_to_the_scalar_reference() {
-        if !crate::fluid::simd::simd_enabled() {
+        if !simd_enabled() {
             println!("no AVX2 on this CPU (or TREEFIRE_NO_SIMD): both runs take the scalar path");
         }
         let mut state = 0x5eed_u64;
