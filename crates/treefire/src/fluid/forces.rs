@@ -191,8 +191,8 @@ pub struct ForceCoefficients {
     pub damping: f32,
     /// Ideal-gas buoyancy: `Some(1/T_amb)` (K⁻¹) makes the thermal buoyancy
     /// β·[`ideal_gas_excess`] of the coarse ΔT, computed per cell in the
-    /// force pass (session 4 had a separate pass over the coarse field; the
-    /// golden test `tests/fluid_forces_golden.rs` shows the same bits);
+    /// force pass (the same bits as a separate pass over the coarse field,
+    /// golden test `tests/fluid_forces_golden.rs`);
     /// `None`: Boussinesq β·ΔT.
     pub ideal_gas: Option<f32>,
 }

@@ -16,7 +16,7 @@
 //! machine (8 MB L3 holds the whole working set) the traffic was not the
 //! bound: the speed-up comes from the slab kernel [`jacobi_slab`] (one long
 //! aligned AVX2 run per slab instead of 64 short rows), docs/benchmarks.md
-//! "Projection (session 5)".
+//! "Projection".
 //!
 //! Bit-identity: every cell of every iteration is computed by the same float
 //! operations in the same order as `stencil::jacobi_sweep` (its row kernel
@@ -34,7 +34,7 @@ use super::stencil::row_apply;
 /// passes; one thread's rings hold 3 levels × 3 slabs (144 KB at 64²) plus the
 /// 5 slabs of b in flight, well inside L2. On one thread the pass length
 /// barely matters (2 to 16 measured within noise, docs/benchmarks.md
-/// "Projection (session 5)"): the sweep is bound by the loads of the kernel,
+/// "Projection"): the sweep is bound by the loads of the kernel,
 /// not by memory; with more threads each pass costs a halo of
 /// LEVELS·(LEVELS − 1)/2 redundant slabs per neighbour (6 of 128 at 64³ on two
 /// threads), so it is kept short.

@@ -673,7 +673,7 @@ mod tests {
         }
     }
 
-    /// The quiet test as written before session 5 (float compares per value).
+    /// The plain float form of the quiet test (float compares per value).
     fn mark_quiet_reference(a: &[f32], b: &[f32], d: Dims, eps: [f32; 2]) -> Vec<u8> {
         let t = tile_dims(d);
         let loud = |v: f32, e: f32| v.abs() > e || v.is_nan();

@@ -1,4 +1,4 @@
-//! The plume model of session 4 (docs/physics.md "Plume model (session 4)"):
+//! The plume model (docs/physics.md "Plume model"):
 //! what the coarse fire grid does not resolve.
 //!
 //! - Sub-grid mixing: a Smagorinsky (1963) eddy diffusivity for T and S,
