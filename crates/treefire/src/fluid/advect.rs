@@ -19,7 +19,7 @@
 //! geometry of `sample::Stencil`: interior cells take a branch-free fast path,
 //! only zero-ghost cells that touch the outside take the general one.
 //!
-//! The zero-ghost pass runs *fused* (`fused_pair`): the z-slabs are split into
+//! The zero-ghost pass runs *fused* (`fused`): the z-slabs are split into
 //! one contiguous chunk per thread (cut to hold equal shares of the active
 //! tiles), and each chunk sweeps its slabs upwards,
 //! computing pass 1 of slab k + z₊ just before pass 2 of slab k, where

@@ -185,7 +185,7 @@ fn fits_zmask(st: &Stencil, f_len: usize, zmask: usize) -> bool {
 
 /// Grid coordinates of the [`LANES`] MAC faces `i0..` of axis `A` in face row
 /// (j, k), moved by `sign ×` their displacement ½(lo + hi) (as
-/// `advect::face_disp`: `lo`, `hi` are the displacement rows of the cells
+/// `advect::faces::face_disp`: `lo`, `hi` are the displacement rows of the cells
 /// beside the row; for A = 0 both are the same row and face i uses cells i − 1
 /// and i). Returns false (nothing written) when SIMD is off or the group
 /// touches a wall (face 0, or past the row), where the caller stages the

@@ -8,6 +8,13 @@
 //! 5. advect T and S (one fused pass) — `advect`;
 //! 6. diffuse (molecular + sub-grid eddy, `turbulence`), cool and add the splatted sources s_T, s_S —
 //!    `temperature`, `splat`.
+//!
+//! Layers (each module imports only from the layers below it): `grid`,
+//! `simd` → `sample`, `stencil`, `tiles`, `velocity` → `trace`, `jacobi`,
+//! `multigrid`, `temperature`, `emitter` → `kernels`, `projection`,
+//! `turbulence` → `advect`, `forces` → `solver` → `splat`, `fields`. SIMD
+//! code follows one convention (`simd` module doc): `x.rs` holds the scalar
+//! reference and the dispatch, `x/avx2.rs` the intrinsics.
 
 pub mod advect;
 pub mod emitter;

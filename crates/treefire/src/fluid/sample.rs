@@ -73,7 +73,7 @@ pub fn corners2<const ZERO: bool>(a: &[f32], b: &[f32], d: Dims, g: Vec3) -> ([f
 }
 
 /// Zero-ghost corners of two fields around `g` (grid of `d`) read from arrays
-/// that hold slab k of the grid at slab `k & zmask` (see `simd::pair_correct8`;
+/// that hold slab k of the grid at slab `k & zmask` (see `kernels::pair_correct8`;
 /// `usize::MAX` for whole arrays): the per-corner path of [`corners`], with
 /// the same fractions and values, for cells that touch the outside.
 #[inline(always)]

@@ -3,7 +3,7 @@
 //! (no fused multiply-add: `mul` then `add`), so bit-identical results.
 //!
 //! Every function is `#[target_feature(enable = "avx2")]`: callers must have
-//! checked `simd::avx2_enabled` (the dispatch in `super` does).
+//! checked `simd::simd_enabled` (the dispatch in `super` does).
 
 use std::arch::x86_64::*;
 
@@ -389,7 +389,7 @@ fn min_max(c: &[__m256; 8]) -> (__m256, __m256) {
     (lo, hi)
 }
 
-/// Selle limiter of eight values (as `advect::selle_limit`).
+/// Selle limiter of eight values (as `super::selle_limit`).
 #[inline]
 #[target_feature(enable = "avx2")]
 fn selle(n: __m256, h: __m256, tilde: __m256, lo: __m256, hi: __m256) -> __m256 {
