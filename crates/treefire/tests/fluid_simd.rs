@@ -1,6 +1,7 @@
-//! The AVX2 row kernels of `fluid::simd` give bit-identical results to the
-//! scalar path over whole solver steps (dense and with active tiles). On a CPU
-//! without AVX2 both runs take the scalar path and the test only checks that.
+//! The AVX2 kernels of the fluid (dispatched through `fluid::simd`) give
+//! bit-identical results to the scalar path over whole solver steps (dense
+//! and with active tiles). On a CPU without AVX2 both runs take the scalar
+//! path and the test only checks that.
 
 mod plume_support;
 
