@@ -3,7 +3,7 @@
 //! `save` steps it for the warm-up frames and writes a checkpoint; `run` restores
 //! that checkpoint and steps more frames, so a profiler sees only those
 //! (`valgrind --tool=callgrind --collect-atstart=no
-//! --toggle-collect='treefire::fluid::advect::advect_pair*' …`).
+//! --toggle-collect='treefire::fluid::advect_pair*' …`).
 //!
 //! `cargo run --release -p treefire --example fire_profile -- save PATH [warmup]`
 //! (default 150 frames), then `… -- run PATH [frames] [threads]` (defaults 2, 1).

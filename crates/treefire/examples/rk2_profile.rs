@@ -9,8 +9,8 @@
 //! the best and median wall and thread-CPU ms per call and a checksum of the output bits.
 
 use glam::Vec3A;
-use treefire::fluid::trace::{rk2_displacements, TraceVelocity};
 use treefire::fluid::Dims;
+use treefire::fluid::{rk2_displacements, TraceVelocity};
 
 /// CPU time of the calling thread, ns (CLOCK_THREAD_CPUTIME_ID).
 fn thread_cpu_ns() -> u64 {

@@ -4,7 +4,7 @@
 //! dense one on a plume, and so does it with velocity tiles, within a
 //! stated tolerance.
 
-use treefire::fluid::advect::{advect_pair, AdvectScratch, Layout, TraceVelocity};
+use treefire::fluid::{advect_pair, AdvectScratch, Layout, TraceVelocity};
 use treefire::fluid::{Dims, Emitter, FireEmitter, FluidDomain, FluidSolver};
 use treefire::glam::{Vec3, Vec3A};
 use treefire::params::{FluidParams, SimulationParams};

@@ -2,8 +2,8 @@
 //! in uniform flow converges at second order, creates no new extrema, and a
 //! constant field stays exactly constant.
 
-use treefire::fluid::advect::{advect_pair, AdvectScratch, Layout, TraceVelocity};
 use treefire::fluid::Dims;
+use treefire::fluid::{advect_pair, AdvectScratch, Layout, TraceVelocity};
 use treefire::glam::{Vec3, Vec3A};
 
 const U: Vec3 = Vec3::new(0.3, 0.2, 0.1);

@@ -5,8 +5,8 @@
 
 mod plume_support;
 
-use treefire::fluid::simd::{force_scalar, simd_enabled};
 use treefire::fluid::FluidSolver;
+use treefire::fluid::{force_scalar, simd_enabled};
 use treefire::params::FluidParams;
 
 fn run(sparse: bool, steps: usize) -> FluidSolver {

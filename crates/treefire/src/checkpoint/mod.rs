@@ -2,9 +2,9 @@
 //! back to continue the run bit for bit (`treefire run --checkpoint-every S`,
 //! `treefire run --resume DIR`; `docs/formats.md`, "Checkpoints").
 //!
-//! - [`visit`]: the [`StateVisitor`] walk shared by writing and reading;
-//! - [`state`]: the walks of surface, leaves, sources and rods;
-//! - [`format`](mod@format): the versioned, checksummed binary container.
+//! - `visit`: the `StateVisitor` walk shared by writing and reading;
+//! - `state`: the walks of surface, leaves, sources and rods;
+//! - `format`: the versioned, checksummed binary container.
 //!
 //! What is stored: the resolved scene, the frame and time, every array of the
 //! [`World`] that lives from one frame to the next (fire grids, surface and
@@ -172,7 +172,7 @@ impl Checkpoint {
         Scene::parse(&self.container.scene_toml, origin).map_err(|e| CheckpointError::Scene(e.to_string()))
     }
 
-    /// The file bytes ([`format`](mod@format)).
+    /// The file bytes (`format`).
     pub fn to_bytes(&self) -> Vec<u8> {
         format::encode(&self.container)
     }

@@ -1,4 +1,4 @@
-//! Air at the tree: the T_a of [P17] Eq. 12, and the air speed that blows
+//! Air at the tree: the T_a of [P17 Eq. 12], and the air speed that blows
 //! flames off (`combustion::blow_off`), sampled trilinearly from the fire
 //! grid at each surface element's and leaf's current position.
 //!

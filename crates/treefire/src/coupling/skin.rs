@@ -26,7 +26,7 @@ pub fn element_rotations(rods: &RodState, out: &mut [Quat]) {
 }
 
 /// One skinned point: rest position `p0` on element `e` (rotation `r`), bound to
-/// particles `[a, b]` with weights `w` (the per-item form of [`skin_vertices`]).
+/// particles `[a, b]` with weights `w` (the per-item form of `skin_vertices`).
 #[inline]
 pub fn skin_point(rods: &RodState, r: Quat, e: usize, [a, b]: [u32; 2], w: [f32; 2], p0: Vec3) -> Vec3 {
     let (a, b) = (a as usize, b as usize);

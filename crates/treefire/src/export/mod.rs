@@ -1,13 +1,13 @@
 //! Exports. Every file is written atomically (temp file + rename):
-//! - [`atomic`]: the temp-file-and-rename writer everything uses;
-//! - [`npy`]: NumPy `.npy` fields with a JSON sidecar;
-//! - [`slice_png`]: a colour-mapped PNG of a grid slice;
+//! - `atomic`: the temp-file-and-rename writer everything uses;
+//! - `npy`: NumPy `.npy` fields with a JSON sidecar;
+//! - `slice_png`: a colour-mapped PNG of a grid slice;
 //! - [`vdb`]: OpenVDB float grids (fire temperature and smoke);
-//! - [`usd`]: the animated burn as one USD text stage;
-//! - [`ply`]: binary PLY meshes and skeletons;
-//! - [`grids`]: the fire grids as NumPy arrays; [`state`]: surface-element state as NumPy arrays;
-//! - [`vertex_values`]: per-vertex means of per-triangle state;
-//! - [`exporter`]: which exports a run writes, and the per-step writer.
+//! - `usd`: the animated burn as one USD text stage;
+//! - `ply`: binary PLY meshes and skeletons;
+//! - `grids`: the fire grids as NumPy arrays; `state`: surface-element state as NumPy arrays;
+//! - `vertex_values`: per-vertex means of per-triangle state;
+//! - `exporter`: which exports a run writes, and the per-step writer.
 
 pub(crate) mod atomic;
 pub(crate) mod exporter;

@@ -1,5 +1,5 @@
 //! Advection: MacCormack (1969) with the limiter of Selle et al. 2008, "An
-//! Unconditionally Stable MacCormack Method" ([P17] §5), and an RK2 backtrace.
+//! Unconditionally Stable MacCormack Method" ([P17 §5]), and an RK2 backtrace.
 //!
 //! For a field φ and the step dt:
 //! 1. φ̂ = φⁿ(x − dt·u) — semi-Lagrangian (backward) step, at the RK2 foot p_b;
@@ -50,7 +50,6 @@ use fused::{reserve_rings, try_fused, Ring};
 use rows::{soa_stride, PairCtx};
 use two_pass::{two_pass, Buffers};
 
-pub use super::kernels::selle_limit;
 pub use super::tiles::TILE;
 pub use super::trace::TraceVelocity;
 pub use rows::Layout;
@@ -176,13 +175,13 @@ impl AdvectScratch {
     }
 
     /// The activity tiles, to give the next [`advect_pair`] its quiet flags
-    /// ([`TileActivity::give_quiet`]).
+    /// (`TileActivity::give_quiet`).
     pub fn activity_mut(&mut self) -> Option<&mut TileActivity> {
         self.tiles.as_mut()
     }
 
     /// Gives this scratch's RK2 displacements of the last [`advect_pair`] to
-    /// `next`, the scratch of an [`advect_velocity`] that would trace the
+    /// `next`, the scratch of an `advect_velocity` that would trace the
     /// same centred velocity over the same dt (the fire step: the velocity
     /// the scalars were traced with is the next step's velocity, unless an
     /// emitter or a caller changes it in between). Requires
@@ -214,7 +213,7 @@ impl AdvectScratch {
     }
 
     /// Forgets displacements handed over by [`Self::hand_traces_to`] (the
-    /// velocity changed): the next [`advect_velocity`] computes its own.
+    /// velocity changed): the next `advect_velocity` computes its own.
     pub fn drop_traces(&mut self) {
         self.traces_ready = false;
     }
@@ -224,7 +223,7 @@ impl AdvectScratch {
         self.traces_ready
     }
 
-    /// Scratch for [`advect_velocity`] on a velocity grid of `dims` cells.
+    /// Scratch for `advect_velocity` on a velocity grid of `dims` cells.
     pub fn for_velocity(dims: Dims) -> Self {
         let faces = (dims.nx + 1) * (dims.ny + 1) * (dims.nz + 1);
         let mut s = Self::without_tiles(0);
@@ -418,6 +417,7 @@ pub fn advect_velocity(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fluid::kernels::selle_limit;
 
     #[test]
     fn limiter_reverts_outside_range() {

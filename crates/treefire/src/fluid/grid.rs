@@ -1,6 +1,6 @@
 //! Grid geometry of the fire solver: the domain box, the staggered (MAC)
 //! velocity grid at resolution N and the cell-centred scalar grid (T, S) at
-//! `scalar_upsample`·N ([P17] §7.0.1: 64³ velocity, 128³ temperature/smoke).
+//! `scalar_upsample`·N ([P17 §7.0.1]: 64³ velocity, 128³ temperature/smoke).
 //!
 //! Storage convention everywhere in `fluid`: flat arrays, x fastest, then y,
 //! then z (`i + nx·(j + ny·k)`), so a z-slab of `nx·ny` values is contiguous and

@@ -1,4 +1,4 @@
-//! Jacobi sweeps of the pressure Poisson equation L ψ = b ([P17] §5: the
+//! Jacobi sweeps of the pressure Poisson equation L ψ = b ([P17 §5]: the
 //! projection uses Jacobi iterations), temporally blocked.
 //!
 //! One sweep is ψ' = (b + Σ neighbours of ψ)/6 with ψ = 0 outside the box

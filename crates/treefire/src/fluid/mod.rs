@@ -1,4 +1,4 @@
-//! Fire: the 3D grid fluid of [P17] §5 (Eq. 2–3), after Fedkiw et al. 2001.
+//! Fire: the 3D grid fluid of [P17 §5] (Eq. 2–3), after Fedkiw et al. 2001.
 //!
 //! One [`FluidSolver::step`]:
 //! 1. emitters (fire jets, wind, held heat) — `emitter`;
@@ -16,27 +16,32 @@
 //! code follows one convention (`simd` module doc): `x.rs` holds the scalar
 //! reference and the dispatch, `x/avx2.rs` the intrinsics.
 
-pub mod advect;
-pub mod emitter;
-pub mod fields;
-pub mod forces;
-pub mod grid;
-pub mod jacobi;
+pub(crate) mod advect;
+pub(crate) mod emitter;
+pub(crate) mod fields;
+pub(crate) mod forces;
+pub(crate) mod grid;
+pub(crate) mod jacobi;
 mod kernels;
-pub mod multigrid;
-pub mod projection;
-pub mod sample;
-pub mod simd;
-pub mod solver;
-pub mod splat;
-pub mod stencil;
-pub mod temperature;
-pub mod tiles;
-pub mod trace;
-pub mod turbulence;
-pub mod velocity;
+pub(crate) mod multigrid;
+pub(crate) mod projection;
+pub(crate) mod sample;
+pub(crate) mod simd;
+pub(crate) mod solver;
+pub(crate) mod splat;
+pub(crate) mod stencil;
+pub(crate) mod temperature;
+pub(crate) mod tiles;
+pub(crate) mod trace;
+pub(crate) mod turbulence;
+pub(crate) mod velocity;
 
 pub use emitter::{Emitter, FireEmitter, HeatCurve, HeatEmitter, WindEmitter};
 pub use grid::{Dims, FluidDomain};
 pub use solver::{FluidSolver, StageTimings};
 pub use splat::{AIR_CP, AIR_DENSITY};
+
+// Kernels for the benchmarks, profiles and tests that drive them directly.
+pub use advect::{advect_pair, AdvectScratch, Layout};
+pub use simd::{force_scalar, simd_enabled};
+pub use trace::{rk2_displacements, TraceVelocity};

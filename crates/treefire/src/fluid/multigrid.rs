@@ -2,7 +2,7 @@
 //! (cell-centred, Dirichlet ψ = 0 outside), used alone or as the
 //! preconditioner of conjugate gradients.
 //!
-//! Departure from [P17]: [P17] uses Jacobi iterations only; Jacobi leaves most
+//! Departure from \[P17\]: \[P17\] uses Jacobi iterations only; Jacobi leaves most
 //! of the low-frequency divergence in place at practical iteration counts, so we
 //! offer multigrid as an option (Briggs et al., "A Multigrid Tutorial").
 //!

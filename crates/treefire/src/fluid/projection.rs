@@ -1,16 +1,16 @@
-//! Pressure projection ([P17] §5): divergence → solve → subtract gradient.
+//! Pressure projection ([P17 §5]): divergence → solve → subtract gradient.
 //!
 //! We solve L ψ = −dx²·∇·u (L the 7-point stencil of `stencil`, ψ = p·dt/ρ)
 //! and set u ← u − ∇ψ. Boundary treatment:
-//! - p = 0 (Dirichlet) in the ghost cells outside the box, [P17] §5;
+//! - p = 0 (Dirichlet) in the ghost cells outside the box, [P17 §5];
 //! - every face is an unknown, including the faces on the outer boundary: the
 //!   gradient there uses the ghost ψ = 0, so flow may leave or enter (an open
-//!   box; [P17] does not model a ground). The discrete divergence after the
+//!   box; \[P17\] does not model a ground). The discrete divergence after the
 //!   update is then exactly the solver's residual;
 //! - ∂u/∂n = 0 is applied when velocity is sampled outside the box (clamped
 //!   samples, see `sample`).
 //!
-//! Solvers: Jacobi (count configurable, [P17]; start ψ = 0), multigrid V-cycles,
+//! Solvers: Jacobi (count configurable, \[P17\]; start ψ = 0), multigrid V-cycles,
 //! or conjugate gradients preconditioned by one V-cycle (MG-PCG).
 
 use rayon::prelude::*;

@@ -2,9 +2,9 @@
 //! solver needs:
 //! - *zero ghost* for scalars stored as excess over ambient (temperature
 //!   T − T_amb, smoke S): a sample outside the box reads 0, i.e. T = T_amb and
-//!   S = 0 just outside the outer faces ([P17] §5);
+//!   S = 0 just outside the outer faces ([P17 §5]);
 //! - *clamped* for velocity: positions are clamped into the stored samples,
-//!   which extrapolates with zero normal derivative, ∂u/∂n = 0 ([P17] §5).
+//!   which extrapolates with zero normal derivative, ∂u/∂n = 0 ([P17 §5]).
 //!
 //! Coordinates are *grid coordinates*: sample `i` of the array sits at `i`.
 
@@ -127,8 +127,9 @@ pub fn sample_zero(f: &[f32], d: Dims, g: Vec3) -> f32 {
 }
 
 /// Trilinear sample with zero outside, plus the min and max of the eight
-/// values it interpolated from (for the Selle 2008 limiter).
-#[inline(always)]
+/// values it interpolated from (the scalar reference of the limiter's
+/// corner bounds \[S08\], for tests).
+#[cfg(test)]
 pub fn sample_zero_minmax(f: &[f32], d: Dims, g: Vec3) -> (f32, f32, f32) {
     let (c, t) = corners::<true>(f, d, g);
     let (lo, hi) = min_max8(&c);
@@ -140,14 +141,6 @@ pub fn sample_zero_minmax(f: &[f32], d: Dims, g: Vec3) -> (f32, f32, f32) {
 pub fn sample_clamped(f: &[f32], d: Dims, g: Vec3) -> f32 {
     let (c, t) = corners::<false>(f, d, g);
     lerp8(&c, t)
-}
-
-/// Clamped sample plus min and max of the eight values used.
-#[inline(always)]
-pub fn sample_clamped_minmax(f: &[f32], d: Dims, g: Vec3) -> (f32, f32, f32) {
-    let (c, t) = corners::<false>(f, d, g);
-    let (lo, hi) = min_max8(&c);
-    (lerp8(&c, t), lo, hi)
 }
 
 /// Samples a cell-centred velocity stored as one `Vec3A` per cell (a single

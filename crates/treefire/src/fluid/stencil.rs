@@ -3,7 +3,7 @@
 //!
 //! The operator is L ψ = 6ψ − Σ ψ_neighbour (the negative Laplacian times dx²);
 //! neighbours outside the box are 0, which is the p = 0 outer boundary of
-//! [P17] §5.
+//! [P17 §5].
 
 use rayon::prelude::*;
 
@@ -101,7 +101,7 @@ fn slab_apply_avx2(
     slab_apply(f, rhs, slab, d, zero, k, op)
 }
 
-/// One Jacobi sweep of L ψ = b: dst = (b + Σ neighbours of src)/6 ([P17] §5).
+/// One Jacobi sweep of L ψ = b: dst = (b + Σ neighbours of src)/6 ([P17 §5]).
 pub fn jacobi_sweep(src: &[f32], dst: &mut [f32], b: &[f32], d: Dims, zero: &[f32]) {
     apply(src, b, dst, d, zero, |s, _c, b| (b + s) * (1.0 / 6.0));
 }

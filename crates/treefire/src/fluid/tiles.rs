@@ -31,7 +31,7 @@ mod reach;
 mod velocity;
 
 use reach::{active_hull, chebyshev_distance, dilate_max, FAR};
-pub use velocity::{VelocityTiles, VTILE};
+pub use velocity::VelocityTiles;
 
 /// Edge of the activity tiles, in samples.
 pub const TILE: usize = 8;

@@ -1,4 +1,4 @@
-//! The RK2 (midpoint) characteristic traces of the advection ([P17] §5).
+//! The RK2 (midpoint) characteristic traces of the advection ([P17 §5]).
 //!
 //! Every pass traces from its own sample positions, but all passes trace
 //! through the same cell-centred velocity u (velocity resolution). Instead of

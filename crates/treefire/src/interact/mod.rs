@@ -3,13 +3,13 @@
 //! the tests call the same functions; the viewer only turns the mouse into
 //! [`Ray`]s and world points.
 //!
-//! - [`pick`](mod@pick): a ray against the current rod elements (capsules of their
+//! - `pick`: a ray against the current rod elements (capsules of their
 //!   current, burnt radius) → [`Hit`];
-//! - [`ignite`](mod@ignite): a fire emitter at the hit point for a few seconds;
-//! - [`drag`]: the hit particle pulled by the rods' compliant grab
+//! - `ignite`: a fire emitter at the hit point for a few seconds;
+//! - `drag`: the hit particle pulled by the rods' compliant grab
 //!   constraint toward a point on a plane facing the camera; released, the
 //!   branch sways back;
-//! - [`wind`]: a click-drag vector → the direction and strength of one "user
+//! - `wind`: a click-drag vector → the direction and strength of one "user
 //!   wind" emitter.
 //!
 //! Tools change the [`World`](crate::world::World) between steps (emitters of

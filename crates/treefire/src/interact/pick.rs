@@ -73,7 +73,7 @@ pub fn ray_capsule(ray: &Ray, a: Vec3, b: Vec3, r: f32) -> Option<f32> {
 pub const MIN_PICK_RADIUS: f32 = 0.005;
 
 /// The nearest rod element of any tree that `ray` hits, with its current radius
-/// (at least [`MIN_PICK_RADIUS`]).
+/// (at least `MIN_PICK_RADIUS`).
 pub fn pick(world: &World, ray: &Ray) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     for (ti, tree) in world.trees.iter().enumerate() {

@@ -59,7 +59,7 @@ impl VertexTriangles {
 }
 
 /// Moves every vertex from its rest position inward along its rest normal by
-/// the mean H_off of its triangles, at most [`MAX_SINK_FRACTION`] of its
+/// the mean H_off of its triangles, at most `MAX_SINK_FRACTION` of its
 /// depth to the axis ([P17 §6.3.1]: "a vertex never moves further than to its
 /// projection point on the branch").
 pub fn deform(skin: &Skinning, around: &VertexTriangles, h_off: &[f32], out: &mut [Vec3]) {
@@ -130,7 +130,7 @@ impl SunkPositions {
         &self.position
     }
 
-    /// H_off from the surface state (`h0`, `h`, `h_c` per triangle, [`char_offset`]), then
+    /// H_off from the surface state (`h0`, `h`, `h_c` per triangle, `char_offset`), then
     /// the sunk position of every vertex touching a triangle whose H_off changed.
     #[allow(clippy::too_many_arguments)]
     pub fn update(

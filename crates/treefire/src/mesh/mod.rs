@@ -1,12 +1,12 @@
 //! Branch surface mesh ([P17 §6.1], §7.0.2–7.0.3).
 //!
 //! [`BranchMesh::build`] turns a tree and its rod rest state into:
-//! 1. chains of rod elements ([`chains`]), one generalized cylinder each;
-//! 2. a uniform, closed tessellation of every cylinder ([`tessellate`]);
-//! 3. one surface element per triangle with A0, H0, M0 ([`surface_elements`]);
-//! 4. symmetric triangle adjacency plus child→parent links ([`adjacency`]) and
-//!    finite-volume Laplacian weights on it ([`laplacian`]);
-//! 5. linear-blend-skinning data per vertex and leaf attachments ([`skinning`]).
+//! 1. chains of rod elements (`chains`), one generalized cylinder each;
+//! 2. a uniform, closed tessellation of every cylinder (`tessellate`);
+//! 3. one surface element per triangle with A0, H0, M0 (`surface_elements`);
+//! 4. symmetric triangle adjacency plus child→parent links (`adjacency`) and
+//!    finite-volume Laplacian weights on it (`laplacian`);
+//! 5. linear-blend-skinning data per vertex and leaf attachments (`skinning`).
 
 pub(crate) mod adjacency;
 pub(crate) mod chains;
@@ -285,7 +285,7 @@ impl BranchMesh {
         self.triangles.len()
     }
 
-    /// out_i ≈ (∇²f)_i on the per-triangle field `field` (see [`laplacian`]).
+    /// out_i ≈ (∇²f)_i on the per-triangle field `field` (see `laplacian`).
     pub fn apply_laplacian(&self, field: &[f32], out: &mut [f32]) {
         self.laplacian.apply(field, out);
     }

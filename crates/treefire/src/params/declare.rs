@@ -132,7 +132,7 @@ impl ParamDecl {
 ///     pub struct CombustionParams in "combustion", then cross_checks {
 ///         /// Longer notes (calibration, departures).
 ///         kappa: f32 = 0.6 => real(0.5, 1.0), unit "" {
-///             symbol: "κ", eq: "[P17 Eq. 5]", source: "[P17] Table 2",
+///             symbol: "κ", eq: "[P17 Eq. 5]", source: "[P17 Table 2]",
 ///             slider: Linear, meaning: "char contraction factor",
 ///         }
 ///     }

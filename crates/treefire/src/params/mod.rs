@@ -91,13 +91,13 @@ declare_params! {
             symbol: "S_W", eq: "[P17 Eq. 11]", source: "[P17 Table 2]",
             slider: None, meaning: "smoke produced per kg of evaporated water",
         }
-        /// Departure from \[P17\]: Table 2's T_M = 1.2e-6 °C/kg would make the heat
+        /// Departure from [P17 Eq. 13]: Table 2's T_M = 1.2e-6 °C/kg would make the heat
         /// source negligible; we use the heat of combustion of wood volatiles
         /// (≈ 15–18 MJ/kg) deposited into the air mass of the cells it lands in, so the
         /// temperature rise does not depend on the grid resolution.
         heat_of_combustion: f32 = 1.6e7 => real(0.0, 5e7), unit "J kg^-1" {
             symbol: "ΔH_c", eq: "[P17 Eq. 13]", source: "heat of combustion of wood volatiles, 15–18 MJ/kg [D11]",
-            slider: None, meaning: "heat released into the air per kg of pyrolysed wood (replaces [P17]'s T_M)",
+            slider: None, meaning: "heat released into the air per kg of pyrolysed wood (replaces T_M of [P17 Eq. 13])",
         }
         t0: f32 = 150.0 => real(0.0, 1000.0), unit "degC" {
             symbol: "T_0", eq: "[P17 Eq. 8]", source: "[P17 Table 2]",
@@ -116,7 +116,7 @@ declare_params! {
             symbol: "", eq: "", source: "measured 2–4 g m⁻² s⁻¹ [D11 §6.3; LQ07]",
             slider: None, meaning: "critical mass flux for flaming",
         }
-        /// Departure from \[P17\]: the surface sees max(T_a, T_flame) weighted by its
+        /// Departure from [P17 §6]: the surface sees max(T_a, T_flame) weighted by its
         /// flaming fraction. A flame sheet is millimetres thick; a 5–10 cm grid cell
         /// smears it to a few hundred °C, so without this sub-grid feedback a
         /// burning branch cannot keep itself burning once the igniter stops, and
@@ -137,7 +137,7 @@ declare_params! {
         /// the air) is scaled by `combustion::blow_off::blow_off_factor`: whole up to
         /// half this speed of the grid air at the element, gone at this speed.
         ///
-        /// Departure from \[P17\]: the paper has no blow-off. Small diffusion
+        /// Departure from [P17 §6]: the paper has no blow-off. Small diffusion
         /// flames on thin fuels blow off in air streams of a few to ~10–15 m/s
         /// (Damköhler-number extinction; Fernandez-Pello & Hirano 1983), while
         /// fire plumes of 1–3 m/s keep them; 10 m/s leaves every plume speed of
@@ -149,7 +149,7 @@ declare_params! {
         /// The heat an element gives the air falls linearly to zero as the grid air
         /// around it approaches this (`combustion::sources::air_heating_fraction`).
         ///
-        /// Departure from \[P17\]: the grid has no oxygen and no flame radiation, so
+        /// Departure from [P17 Eq. 13]: the grid has no oxygen and no flame radiation, so
         /// many elements releasing into one cell would heat it past any real flame
         /// (adiabatic flame temperature of wood volatiles ≈ 1900 °C; measured wood
         /// flames 800–1300 °C). The heat not given to the air is what a real flame
@@ -161,7 +161,7 @@ declare_params! {
         /// Point-source model (`combustion::radiation`); 0.2–0.4 is measured for
         /// vegetation fires; `scenes/fig11_bush.toml` uses 0.3.
         ///
-        /// Departure from \[P17\]: the paper has no radiation. Off by default, so
+        /// Departure from [P17 §6]: the paper has no radiation. Off by default, so
         /// every scene calibrated without it is unchanged.
         radiant_fraction: f32 = 0.0 => real(0.0, 0.6), unit "" {
             symbol: "χ_r", eq: "", source: "0.2–0.4 measured for vegetation fires [M77]",
@@ -205,7 +205,7 @@ pub enum ProjectionSolver {
 }
 
 declare_params! {
-    /// Fire (fluid) parameters, [P17 §5] Eq. 2–3 and §7.0.1.
+    /// Fire (fluid) parameters, [P17 §5, Eq. 2–3, §7.0.1].
     pub struct FluidParams in "fire" {
         velocity_resolution: u32 = 64 => count(8, 256), unit "" {
             symbol: "N", eq: "", source: "[P17 §7.0.1] (64³)",
@@ -222,7 +222,7 @@ declare_params! {
         /// Applied to the normalised temperature θ = (T − T_amb)/T_ref as
         /// dθ/dt = −γ θ⁴.
         ///
-        /// Departure from \[P17\]: Table 2 prints γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C,
+        /// Departure from [P17 Table 2]: Table 2 prints γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C,
         /// which is not dimensionally consistent; we follow Nguyen et al. 2002 and cool a
         /// normalised temperature. The sign is carried by the equation.
         gamma: f32 = 0.008 => real(0.0, 10.0), unit "s^-1" {
@@ -250,7 +250,7 @@ declare_params! {
             slider: None, meaning: "velocity damping rate k in u·e^(−k·dt)",
         }
         solver: ProjectionSolver = ProjectionSolver::Jacobi => any, unit "" {
-            symbol: "", eq: "", source: "[P17] uses Jacobi; [BHM00; S03]",
+            symbol: "", eq: "", source: "Jacobi as [P17 §7.0.1]; [BHM00; S03]",
             slider: None, meaning: "pressure solver: `jacobi`, `multigrid` or `mg_pcg`",
         }
         jacobi_iterations: u32 = 40 => count(1, 10_000), unit "" {
@@ -277,7 +277,7 @@ declare_params! {
         /// α_t = (C_s Δ)²|S̄|/Pr_t (docs/physics.md, "Plume model").
         smagorinsky: f32 = 0.2 => real(0.0, 1.0), unit "" {
             symbol: "C_s", eq: "", source: "[S63; M13]",
-            slider: None, meaning: "Smagorinsky constant of the sub-grid eddy diffusivity of T and S (0 = off, as [P17])",
+            slider: None, meaning: "Smagorinsky constant of the sub-grid eddy diffusivity of T and S (0 = off, as in [P17 §5])",
         }
         turbulent_prandtl: f32 = 0.5 => real(0.1, 10.0), unit "" {
             symbol: "Pr_t", eq: "", source: "[M13]; docs/physics.md, \"Sub-grid plume model\"",
@@ -291,7 +291,7 @@ declare_params! {
         }
         ideal_gas_buoyancy: bool = true => any, unit "" {
             symbol: "", eq: "", source: "docs/physics.md, \"Sub-grid plume model\"",
-            slider: None, meaning: "ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of [P17]'s Boussinesq β·ΔT",
+            slider: None, meaning: "ideal-gas buoyancy β·ΔT/(1 + ΔT/T_amb) = g·ΔT/T instead of the Boussinesq β·ΔT of [P17 Eq. 3]",
         }
         /// 0 turns them off (docs/physics.md "Active tiles": they change the flow
         /// slightly and did not pay in the measured scenes).
@@ -348,7 +348,7 @@ declare_params! {
             symbol: "", eq: "", source: "rigid-segment value",
             slider: None, meaning: "multiplier on each element's rotational inertia m(3r² + l²)/12",
         }
-        /// \[P17\] gives c_d in [0, 1] m but does not define the scale of ε; with d
+        /// [P17 Table 2] gives c_d in [0, 1] m but does not define the scale of ε; with d
         /// in metres, c_d/d is in the tens, so ε is measured in units of 1e-4 (a
         /// 2 cm branch with c_d = 1 m then breaks at 0.5 % surface strain, the
         /// order of green wood's breaking strain).

@@ -90,7 +90,7 @@ pub struct RodState {
     pub force: Vec<Vec3>,
     /// Rest position of each particle, m.
     pub rest_x: Vec<Vec3>,
-    /// Strain per particle from the last [`RodState::update_strain`] ([`super::breaking`]).
+    /// Strain per particle from the last [`RodState::update_strain`] (`super::breaking`).
     pub strain: Vec<f32>,
 
     /// Element orientations.
@@ -106,7 +106,7 @@ pub struct RodState {
     pub elem_a: Vec<u32>,
     /// Second (child-side) particle, always `e + 1`.
     pub elem_b: Vec<u32>,
-    /// Parent element of each element's joint, or [`GROUND`] at the root.
+    /// Parent element of each element's joint, or `GROUND` at the root.
     pub parent: Vec<u32>,
     /// Rest length, m.
     pub rest_length: Vec<f32>,
@@ -160,8 +160,8 @@ pub struct RodState {
     pub refactor_interval: u32,
     /// While calm (no grab, no contacts, nothing falling), a frame reuses the last
     /// factorisation unless an element turned more than this (rad) since then, the
-    /// burnt radii or masses changed by more than [`REFACTOR_RADIUS_FRACTION`] /
-    /// [`REFACTOR_MASS_FRACTION`], or a joint broke. 0 (or less, or NaN) refactorises every frame.
+    /// burnt radii or masses changed by more than `REFACTOR_RADIUS_FRACTION` /
+    /// `REFACTOR_MASS_FRACTION`, or a joint broke. 0 (or less, or NaN) refactorises every frame.
     pub refactor_angle: f32,
     /// Factorisations of the direct solve so far (for benchmarks).
     pub factorisations: u64,
@@ -270,7 +270,7 @@ impl RodState {
     }
 
     /// Bytes the direct solves of one undisturbed frame touch (compulsory-traffic model,
-    /// [`DirectSolver::bytes_per_solve`] times the substeps).
+    /// `DirectSolver::bytes_per_solve` times the substeps).
     pub fn solve_bytes_per_frame(&self) -> usize {
         self.solver.bytes_per_solve() * self.substeps as usize
     }
@@ -286,10 +286,10 @@ impl RodState {
     }
 
     /// Sets the current radius (m) and mass (kg) of every element from the burnt
-    /// state, clamped to [`MIN_RADIUS_FRACTION`] / [`MIN_MASS_FRACTION`] of rest, then
+    /// state, clamped to `MIN_RADIUS_FRACTION` / `MIN_MASS_FRACTION` of rest, then
     /// recomputes masses, inertias and compliances. The direct solve is refactorised
     /// at the next frame only if a radius or mass moved by more than
-    /// [`REFACTOR_RADIUS_FRACTION`] / [`REFACTOR_MASS_FRACTION`] since the last
+    /// `REFACTOR_RADIUS_FRACTION` / `REFACTOR_MASS_FRACTION` since the last
     /// factorisation (burning changes them slowly).
     pub fn set_burnt(&mut self, radius: &[f32], mass: &[f32]) {
         let mut changed = false;
@@ -346,7 +346,7 @@ impl RodState {
     ///
     /// The weight of the subtree beyond joint e exerts the torque
     /// G = Σ_k (x_k − x_a) × m_k·g about the joint particle a; the joint's elastic
-    /// torque is −R_p·Bᵀ·α⁻¹·C (B = ∂Ω/∂θ, see [`darboux_jacobian`]) and the internal
+    /// torque is −R_p·Bᵀ·α⁻¹·C (B = ∂Ω/∂θ, see `darboux_jacobian`) and the internal
     /// stretch–shear constraints exert no net torque, so equilibrium in the input
     /// shape needs C = α·(B·R_pᵀ)⁻ᵀ·G, i.e. a stress-free value Ω0' = Ω0 − C.
     /// Exact for the discrete rods. Call once, before anything breaks.

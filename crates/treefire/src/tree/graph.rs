@@ -168,7 +168,7 @@ pub struct BuiltTree {
 impl TreeGraph {
     /// Validates `raw` and builds the tree: checks values, finds the single
     /// root, rejects cycles and disconnected nodes, merges nodes closer than
-    /// [`MERGE_DISTANCE`] to their parent (the merged node's children and leaves
+    /// `MERGE_DISTANCE` to their parent (the merged node's children and leaves
     /// move to the parent), and orders nodes breadth-first.
     pub fn from_parents(raw: RawTree) -> Result<BuiltTree, GraphError> {
         let RawTree { nodes, parents, leaves } = raw;
@@ -398,7 +398,7 @@ impl TreeGraph {
     /// The tree with every edge shorter than its branch merged into its parent
     /// node: an edge parent → c is merged (c's children and leaves move to the
     /// parent, c's own point is dropped) when it is shorter than
-    /// max(r_c, [`MIN_SEGMENT_LENGTH`]), r_c the radius at c. Walks from the root,
+    /// max(r_c, `MIN_SEGMENT_LENGTH`), r_c the radius at c. Walks from the root,
     /// measuring from the node kept, so a run of tiny segments is resampled at
     /// about that spacing. Returns the tree and the number of nodes merged.
     ///

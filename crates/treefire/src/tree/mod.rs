@@ -1,7 +1,7 @@
 //! Tree input ([P17 §4]): the skeletal graph, importers for real tree data, and
 //! a procedural generator.
 //!
-//! - [`graph`]: [`TreeGraph`], always valid once built.
+//! - `graph`: [`TreeGraph`], always valid once built.
 //! - [`import`]: treefire JSON, OBJ polylines, TreeQSM `cyl_data_*.txt`, OpenAlea MTG;
 //!   [`load`] picks the format by extension, then by content.
 //! - [`generate`]: deterministic presets `fir`, `deciduous`, `bush`, `stick`.

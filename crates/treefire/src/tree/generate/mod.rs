@@ -2,21 +2,21 @@
 //! `deciduous`, `bush` (Fig. 11) and `stick` (Fig. 12).
 //!
 //! Pipeline of [`generate`]:
-//! 1. grow a branch skeleton (polylines) for the preset: [`fir`] (whorled,
-//!    monopodial), [`growth`] (stochastic sympodial rule, deciduous and bush,
-//!    with main branches kept apart by [`clearance`]);
+//! 1. grow a branch skeleton (polylines) for the preset: `fir` (whorled,
+//!    monopodial), `growth` (stochastic sympodial rule, deciduous and bush,
+//!    with main branches kept apart by `clearance`);
 //!    the lateral spacing is tuned by bisection so that the skeleton has about
 //!    one branch per [`NODES_PER_BRANCH`] requested particles, then the
 //!    shortest twigs are pruned if needed;
 //! 2. scale it to the requested height (it is grown at the preset's default
 //!    height, so the habit does not change with size);
-//! 3. sample it into exactly `particles` nodes ([`resample`]);
-//! 4. radii by the pipe model ([`pipe_model`]);
-//! 5. leaves on the terminal twigs ([`leaves`]);
+//! 3. sample it into exactly `particles` nodes (`resample`);
+//! 4. radii by the pipe model (`pipe_model`);
+//! 5. leaves on the terminal twigs (`leaves`);
 //! 6. validate through [`TreeGraph::from_parents`].
 //!
 //! The same [`GeneratorSpec`] always gives the bit-identical tree on the same
-//! platform: the random numbers are our own SplitMix64 ([`rng`]); the floating
+//! platform: the random numbers are our own SplitMix64 (`rng`); the floating
 //! point uses the platform's `sin`, `cos` and `powf`.
 
 use serde::{Deserialize, Serialize};
