@@ -416,7 +416,6 @@ pub fn advect_velocity(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::fluid::kernels::selle_limit;
 
     #[test]
