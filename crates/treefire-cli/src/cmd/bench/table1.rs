@@ -42,7 +42,7 @@ pub struct BenchTableArgs {
     /// Warm-up frames per row (the tree is lit before the first). The default
     /// 150 (4.5 s) times the established fire: TF grows as the fire spreads
     /// and its smoke fills the box (the Fig. 1 row: 1.5-2 times as much at
-    /// frames 150-210 as at frames 20-40, which sessions 1-6 timed).
+    /// frames 150-210 as at frames 20-40, the early fire).
     #[arg(long, default_value_t = 150)]
     pub warmup: usize,
     /// Size of the scenes as a fraction of Table 1 (particles, vertices, leaves; the
