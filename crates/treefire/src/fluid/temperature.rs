@@ -122,11 +122,42 @@ pub fn scalar_pass(
     zero: &[f32],
     rows_on: Option<&[[u32; 2]]>,
 ) {
-    let on = |j: usize, k: usize| rows_on.is_none_or(|r| r[j + d.ny * k][0] < r[j + d.ny * k][1]);
+    match heat_src {
+        Some(src) => heat_pass_with_source(t_in, t_out, src, d, c, zero, rows_on),
+        None => heat_pass(t_in, t_out, d, c, zero, rows_on),
+    }
+    if let Some((s_in, s_out, src)) = smoke {
+        smoke_pass(s_in, s_out, src, d, rows_on);
+    }
+}
+
+/// Whether row (j, k) may hold non-zero cells ([`scalar_pass`]'s `rows_on`).
+#[inline(always)]
+fn row_on(rows_on: Option<&[[u32; 2]]>, d: Dims, j: usize, k: usize) -> bool {
+    rows_on.is_none_or(|r| r[j + d.ny * k][0] < r[j + d.ny * k][1])
+}
+
+/// The diffusion step of one cell: centre + r·(Σ neighbours − 6·centre).
+#[inline(always)]
+fn diffuse_cell(r: f32, s: f32, centre: f32) -> f32 {
+    centre + r * (s - 6.0 * centre)
+}
+
+/// [`scalar_pass`]'s temperature step with a heat source: diffuse, cool and
+/// flush, add the source and consume it.
+fn heat_pass_with_source(
+    t_in: &[f32],
+    t_out: &mut [f32],
+    src: &mut [f32],
+    d: Dims,
+    c: ScalarPass,
+    zero: &[f32],
+    rows_on: Option<&[[u32; 2]]>,
+) {
+    let on = |j: usize, k: usize| row_on(rows_on, d, j, k);
     let slab = d.slab();
     // Diffusion alone in the stencil loop (branch-free, vectorises); cooling,
     // the flush and the heat source in a second sweep over the row.
-    let op = |s: f32, centre: f32, _b: f32| centre + c.r * (s - 6.0 * centre);
     // Cooling, then the flush of |ΔT| below 1 µK to exactly 0 (ambient):
     // keeps the quiet region of the fused advection exact-zero (diffusion
     // would otherwise leave a halo of denormals) — far below anything
@@ -134,74 +165,84 @@ pub fn scalar_pass(
     // (`cool_and_flush_row` is called directly, not through a closure: a
     // closure with several call sites may stay out of line, outside the
     // AVX2 regions.)
-    match heat_src {
-        Some(src) => t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(
-            |(k, (out, src))| {
-                with_avx2!(|| {
-                    for j in 0..d.ny {
-                        let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
-                        if !on(j, k) {
-                            // A source row that is all +0.0 (the usual case)
-                            // needs no zeroing: write the zeros only.
-                            if all_zero_bits(s) {
-                                o.fill(0.0);
-                            } else {
-                                o.copy_from_slice(s);
-                                s.fill(0.0);
-                            }
-                            continue;
+    let op = |s: f32, centre: f32, _b: f32| diffuse_cell(c.r, s, centre);
+    t_out[..d.len()].par_chunks_mut(slab).zip(src.par_chunks_mut(slab)).enumerate().for_each(|(k, (out, src))| {
+        with_avx2!(|| {
+            for j in 0..d.ny {
+                let (o, s) = (&mut out[j * d.nx..(j + 1) * d.nx], &mut src[j * d.nx..(j + 1) * d.nx]);
+                if !on(j, k) {
+                    // A source row that is all +0.0 (the usual case)
+                    // needs no zeroing: write the zeros only.
+                    if all_zero_bits(s) {
+                        o.fill(0.0);
+                    } else {
+                        o.copy_from_slice(s);
+                        s.fill(0.0);
+                    }
+                    continue;
+                }
+                row_apply(o, rows(t_in, d, j, k, zero), zero, op);
+                cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
+                for (o, s) in o.iter_mut().zip(s.iter_mut()) {
+                    *o += *s;
+                    *s = 0.0;
+                }
+            }
+        })
+    });
+}
+
+/// [`scalar_pass`]'s temperature step without a source: diffuse, cool and
+/// flush.
+fn heat_pass(t_in: &[f32], t_out: &mut [f32], d: Dims, c: ScalarPass, zero: &[f32], rows_on: Option<&[[u32; 2]]>) {
+    let on = |j: usize, k: usize| row_on(rows_on, d, j, k);
+    let slab = d.slab();
+    let op = |s: f32, centre: f32, _b: f32| diffuse_cell(c.r, s, centre);
+    t_out[..d.len()].par_chunks_mut(slab).enumerate().for_each(|(k, out)| {
+        with_avx2!(|| {
+            for j in 0..d.ny {
+                let o = &mut out[j * d.nx..(j + 1) * d.nx];
+                if !on(j, k) {
+                    o.fill(0.0);
+                    continue;
+                }
+                row_apply(o, rows(t_in, d, j, k, zero), zero, op);
+                cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
+            }
+        })
+    });
+}
+
+/// [`scalar_pass`]'s smoke step: S_out = max(S_in + s_S, 0) with the flush
+/// below [`FLUSH_SMOKE`], consuming the source.
+fn smoke_pass(s_in: &[f32], s_out: &mut [f32], src: &mut [f32], d: Dims, rows_on: Option<&[[u32; 2]]>) {
+    let on = |j: usize, k: usize| row_on(rows_on, d, j, k);
+    let slab = d.slab();
+    // NaN maps to 0 as `max(0.0)` did before the flush.
+    let flush = |v: f32| if v >= FLUSH_SMOKE { v } else { 0.0 };
+    s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).enumerate().for_each(
+        |(k, ((o, i), s))| {
+            with_avx2!(|| {
+                for j in 0..d.ny {
+                    let r = j * d.nx..(j + 1) * d.nx;
+                    let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);
+                    if on(j, k) {
+                        for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
+                            *o = flush(i + *s);
+                            *s = 0.0;
                         }
-                        row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                        cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
+                    } else if all_zero_bits(s) {
+                        o.fill(0.0);
+                    } else {
                         for (o, s) in o.iter_mut().zip(s.iter_mut()) {
-                            *o += *s;
+                            *o = flush(*s);
                             *s = 0.0;
                         }
                     }
-                })
-            },
-        ),
-        None => t_out[..d.len()].par_chunks_mut(slab).enumerate().for_each(|(k, out)| {
-            with_avx2!(|| {
-                for j in 0..d.ny {
-                    let o = &mut out[j * d.nx..(j + 1) * d.nx];
-                    if !on(j, k) {
-                        o.fill(0.0);
-                        continue;
-                    }
-                    row_apply(o, rows(t_in, d, j, k, zero), zero, op);
-                    cool_and_flush_row(o, c.gamma_dt > 0.0, c.gamma_dt, c.inv_t_ref);
                 }
             })
-        }),
-    }
-    if let Some((s_in, s_out, src)) = smoke {
-        // NaN maps to 0 as `max(0.0)` did before the flush.
-        let flush = |v: f32| if v >= FLUSH_SMOKE { v } else { 0.0 };
-        s_out.par_chunks_mut(slab).zip(s_in.par_chunks(slab)).zip(src.par_chunks_mut(slab)).enumerate().for_each(
-            |(k, ((o, i), s))| {
-                with_avx2!(|| {
-                    for j in 0..d.ny {
-                        let r = j * d.nx..(j + 1) * d.nx;
-                        let (o, i, s) = (&mut o[r.clone()], &i[r.clone()], &mut s[r]);
-                        if on(j, k) {
-                            for ((o, &i), s) in o.iter_mut().zip(i).zip(s.iter_mut()) {
-                                *o = flush(i + *s);
-                                *s = 0.0;
-                            }
-                        } else if all_zero_bits(s) {
-                            o.fill(0.0);
-                        } else {
-                            for (o, s) in o.iter_mut().zip(s.iter_mut()) {
-                                *o = flush(*s);
-                                *s = 0.0;
-                            }
-                        }
-                    }
-                })
-            },
-        );
-    }
+        },
+    );
 }
 
 /// Whether every value is +0.0 (bit pattern 0), so that copying the row
