@@ -13,10 +13,11 @@ use super::tiles::{QuietTest, TileActivity, VelocityTiles};
 use super::turbulence::{
     eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, inv_ambient_kelvin, EddyFields, EddyModel, EddyPass,
 };
-use super::velocity::{all_finite, centre_velocity, centre_velocity_rows, divergence, rms, MacVelocity};
+use super::velocity::{all_finite, centre_velocity, centre_velocity_rows, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
 
+mod access;
 mod checkpoint_state;
 
 /// Wall-clock time of each stage of the last step.
@@ -494,111 +495,6 @@ impl FluidSolver {
         debug_assert!(self.vel.is_finite(), "non-finite velocity after stage `{stage}`");
         debug_assert!(all_finite(&self.temp), "non-finite temperature after stage `{stage}`");
         debug_assert!(all_finite(&self.smoke), "non-finite smoke after stage `{stage}`");
-    }
-
-    /// The domain.
-    pub fn domain(&self) -> &FluidDomain {
-        &self.domain
-    }
-    /// The parameters.
-    pub fn params(&self) -> &FluidParams {
-        &self.params
-    }
-    /// Mutable parameters (e.g. to change the solver between steps; values are not re-validated).
-    pub fn params_mut(&mut self) -> &mut FluidParams {
-        &mut self.params
-    }
-    /// Ambient temperature, °C.
-    pub fn ambient(&self) -> f32 {
-        self.ambient
-    }
-    /// Simulated time, s.
-    pub fn time(&self) -> f32 {
-        self.time
-    }
-    /// Stage timings of the last step.
-    pub fn timings(&self) -> StageTimings {
-        self.timings
-    }
-    /// The emitters.
-    pub fn emitters(&self) -> &[Emitter] {
-        &self.emitters
-    }
-    /// Adds an emitter while the fire runs (the viewer's tools); validated
-    /// first, the error names it `emitters[<new index>]`. Returns its index.
-    pub fn add_emitter(&mut self, e: Emitter) -> Result<usize, ParamError> {
-        e.validate(self.emitters.len())?;
-        self.emitters.push(e);
-        Ok(self.emitters.len() - 1)
-    }
-    /// Replaces emitter `index` (validated first; an unknown index is an error).
-    pub fn set_emitter(&mut self, index: usize, e: Emitter) -> Result<(), ParamError> {
-        e.validate(index)?;
-        let n = self.emitters.len();
-        let slot = self.emitters.get_mut(index).ok_or_else(|| ParamError {
-            field: format!("emitters[{index}]"),
-            value: format!("{index}"),
-            reason: format!("no such emitter ({n} exist)"),
-        })?;
-        *slot = e;
-        Ok(())
-    }
-    /// Removes emitter `index` (later indices shift down); returns it, or `None` if unknown.
-    pub fn remove_emitter(&mut self, index: usize) -> Option<Emitter> {
-        (index < self.emitters.len()).then(|| self.emitters.remove(index))
-    }
-    /// Temperature excess over ambient, K, on the scalar grid (x fastest).
-    pub fn temperature_excess(&self) -> &[f32] {
-        &self.temp
-    }
-    /// Mutable temperature excess (for initial conditions).
-    pub fn temperature_excess_mut(&mut self) -> &mut [f32] {
-        &mut self.temp
-    }
-    /// Smoke density on the scalar grid.
-    pub fn smoke(&self) -> &[f32] {
-        &self.smoke
-    }
-    /// Mutable smoke density.
-    pub fn smoke_mut(&mut self) -> &mut [f32] {
-        &mut self.smoke
-    }
-    /// The MAC velocity.
-    pub fn velocity(&self) -> &MacVelocity {
-        &self.vel
-    }
-    /// Mutable MAC velocity (for initial conditions).
-    pub fn velocity_mut(&mut self) -> &mut MacVelocity {
-        self.vel_scratch.drop_traces();
-        &mut self.vel
-    }
-    /// Projects the current velocity with the configured solver on the whole
-    /// grid (for tests and tools; no velocity tiles).
-    pub fn project_now(&mut self) {
-        let s = SolverSettings {
-            solver: self.params.solver,
-            jacobi_iterations: self.params.jacobi_iterations,
-            multigrid_cycles: self.params.multigrid_cycles,
-        };
-        self.vel_scratch.drop_traces();
-        self.projection.project(&mut self.vel, self.domain.dx, s);
-    }
-    /// RMS of the discrete divergence of the current velocity, s⁻¹.
-    pub fn divergence_rms(&mut self) -> f32 {
-        let (d, dx) = (self.domain.dims, self.domain.dx);
-        divergence(&self.vel, d, dx, &mut self.forces.coarse_t);
-        rms(&self.forces.coarse_t[..d.len()])
-    }
-    /// Speed |u| at velocity-cell centres (allocates; for export).
-    pub fn speed(&self) -> Vec<f32> {
-        let d: Dims = self.domain.dims;
-        let mut c = vec![glam::Vec3A::ZERO; d.len()];
-        centre_velocity(&self.vel, d, &mut c);
-        c.iter().map(|v| v.length()).collect()
-    }
-    /// The centred-velocity sampler (valid after a step).
-    pub fn trace(&self) -> TraceVelocity<'_> {
-        self.trace_velocity()
     }
 }
 
