@@ -20,14 +20,15 @@
 use glam::{Mat3, Quat, Vec3};
 use rayon::prelude::*;
 
-use super::bend_twist::bend_twist_violation;
 use super::collision::{Contacts, Ground};
-use super::direct::{darboux_jacobian, DirectSolver, SolveInput, GROUND};
+use super::direct::{darboux_jacobian, DirectSolver, GROUND};
 use super::grab::Grab;
 use super::stiffness::{bend_twist_compliance, element_inertia, stretch_shear_compliance};
-use super::stretch_shear::stretch_shear_violation;
 use super::{RodRestState, NO_ELEMENT};
 use crate::params::RodParams;
+
+mod measures;
+mod substep;
 
 /// Particles or elements per rayon task in the per-substep loops.
 const PAR_GRAIN: usize = 4096;
@@ -457,152 +458,6 @@ impl RodState {
     fn turned_since_factorisation(&self) -> bool {
         let cos_half = (0.5 * self.refactor_angle).cos();
         self.q.par_iter().zip(self.fact_q.par_iter()).with_min_len(PAR_GRAIN).any(|(q, f)| q.dot(*f).abs() < cos_half)
-    }
-
-    fn substep(&mut self, h: f32, gravity: Vec3, refactor: Refactor) {
-        let inv_h2 = 1.0 / (h * h);
-        self.predict(h, gravity);
-        let refactor = match refactor {
-            Refactor::Yes => true,
-            Refactor::No => false,
-            Refactor::IfTurned => self.turned_since_factorisation(),
-        };
-        if refactor {
-            self.factorisations += 1;
-            self.fact_q.copy_from_slice(&self.q);
-            self.fact_radius.copy_from_slice(&self.elem_radius);
-            self.fact_mass.copy_from_slice(&self.elem_mass);
-            self.fact_broken = self.broken.len();
-            self.fact_inv_h2 = inv_h2;
-        }
-        // The solve reads the rest of the state while it updates x and q.
-        let (mut x, mut q) = (std::mem::take(&mut self.x), std::mem::take(&mut self.q));
-        let grab = self.grab.map(|g| (g.particle as usize - 1, g.target, g.compliance));
-        self.direct_solve(&mut x, &mut q, grab, inv_h2, refactor);
-        (self.x, self.q) = (x, q);
-        self.contacts.project(&mut self.x, &self.radius, &self.inv_mass);
-        self.ground.project(&mut self.x, &self.x_old, &self.rest_x, &self.radius, &self.inv_mass);
-        self.update_velocities(h);
-    }
-
-    /// One direct solve of the constraints over positions `x` and orientations
-    /// `q` with the rest of this state's arrays; `refactor` rebuilds the factorisation.
-    fn direct_solve(
-        &mut self,
-        x: &mut [Vec3],
-        q: &mut [Quat],
-        grab: Option<(usize, Vec3, f32)>,
-        inv_h2: f32,
-        refactor: bool,
-    ) {
-        self.solver.solve(
-            SolveInput {
-                x,
-                q,
-                mass: &self.mass,
-                inertia: &self.inertia,
-                elem_a: &self.elem_a,
-                elem_b: &self.elem_b,
-                rest_length: &self.rest_length,
-                parent: &self.parent,
-                ground_q: &self.rest_q,
-                alive: &self.joint_alive,
-                darboux: &self.joint_darboux,
-                ss_alpha: &self.ss_alpha,
-                bt_alpha: &self.bt_alpha,
-                grab,
-            },
-            inv_h2,
-            refactor,
-        );
-    }
-
-    fn predict(&mut self, h: f32, gravity: Vec3) {
-        let keep = 1.0 / (1.0 + self.damping * h);
-        let (x, x_old, v) = (&mut self.x, &mut self.x_old, &mut self.v);
-        let (force, inv_mass) = (&self.force, &self.inv_mass);
-        x.par_iter_mut().zip(x_old.par_iter_mut()).zip(v.par_iter_mut()).enumerate().with_min_len(PAR_GRAIN).for_each(
-            |(i, ((x, x_old), v))| {
-                *x_old = *x;
-                if inv_mass[i] == 0.0 {
-                    *v = Vec3::ZERO;
-                    return;
-                }
-                // Damping acts on the carried velocity only, so it does not change statics.
-                let vi = *v * keep + h * (gravity + force[i] * inv_mass[i]);
-                *v = vi;
-                *x += h * vi;
-            },
-        );
-        let (q, q_old, omega) = (&mut self.q, &mut self.q_old, &mut self.omega);
-        q.par_iter_mut().zip(q_old.par_iter_mut()).zip(omega.par_iter_mut()).with_min_len(PAR_GRAIN).for_each(
-            |((q, q_old), omega)| {
-                let qe = *q;
-                *q_old = qe;
-                let w = *omega * keep;
-                *omega = w;
-                let dq = Quat::from_xyzw(w.x, w.y, w.z, 0.0) * qe * (0.5 * h);
-                *q = (qe + dq).normalize();
-            },
-        );
-    }
-
-    fn update_velocities(&mut self, h: f32) {
-        let inv_h = 1.0 / h;
-        let (x, x_old) = (&self.x, &self.x_old);
-        self.v.par_iter_mut().enumerate().with_min_len(PAR_GRAIN).for_each(|(i, v)| *v = (x[i] - x_old[i]) * inv_h);
-        let (q, q_old) = (&self.q, &self.q_old);
-        self.omega.par_iter_mut().enumerate().with_min_len(PAR_GRAIN).for_each(|(e, omega)| {
-            let mut d = q[e] * q_old[e].conjugate();
-            if d.w < 0.0 {
-                d = -d;
-            }
-            *omega = Vec3::new(d.x, d.y, d.z) * (2.0 * inv_h);
-        });
-    }
-
-    /// Stretch–shear violation of element `e` in its material frame (x, y shear, z stretch), unitless.
-    pub fn stretch_shear_strain(&self, e: usize) -> Vec3 {
-        let (a, b) = (self.elem_a[e] as usize, self.elem_b[e] as usize);
-        self.q[e].conjugate() * stretch_shear_violation(self.x[a], self.x[b], self.q[e], self.rest_length[e])
-    }
-
-    /// Bend–twist violation C = Ω − Ω0 of element `e`'s joint (x, y bend, z twist), unitless.
-    pub fn bend_twist_strain(&self, e: usize) -> Vec3 {
-        bend_twist_violation(self.parent_frame(e), self.q[e], self.joint_darboux[e])
-    }
-
-    /// Bend–twist change Ω − Ω_input of element `e`'s joint since the input
-    /// (loaded) shape: what fire, wind and the user added (x, y bend, z twist), unitless.
-    pub fn bend_twist_change(&self, e: usize) -> Vec3 {
-        bend_twist_violation(self.parent_frame(e), self.q[e], self.input_darboux[e])
-    }
-
-    /// Kinetic (translational + rotational) energy, J.
-    pub fn kinetic_energy(&self) -> f64 {
-        let t: f64 = (1..self.x.len()).map(|i| 0.5 * self.mass[i] as f64 * self.v[i].length_squared() as f64).sum();
-        let r: f64 =
-            (0..self.q.len()).map(|e| 0.5 * self.inertia[e] as f64 * self.omega[e].length_squared() as f64).sum();
-        t + r
-    }
-
-    /// Elastic energy ½·Σ α⁻¹·C² of all live joints, J.
-    pub fn elastic_energy(&self) -> f64 {
-        let mut u = 0.0f64;
-        for e in (0..self.element_count()).filter(|&e| self.joint_alive[e]) {
-            let c = self.stretch_shear_strain(e).as_dvec3();
-            let [s, t] = self.ss_alpha[e];
-            u += 0.5 * ((c.x * c.x + c.y * c.y) / s as f64 + c.z * c.z / t as f64);
-            let c = self.bend_twist_strain(e).as_dvec3();
-            let [b, t] = self.bt_alpha[e];
-            u += 0.5 * ((c.x * c.x + c.y * c.y) / b as f64 + c.z * c.z / t as f64);
-        }
-        u
-    }
-
-    /// Gravitational potential energy Σ m·(−g·x) relative to the origin, J.
-    pub fn potential_energy(&self, gravity: Vec3) -> f64 {
-        (1..self.x.len()).map(|i| -(self.mass[i] as f64) * gravity.dot(self.x[i]) as f64).sum()
     }
 
     /// Removes element `e`'s joint: it and its subtree fall free.
