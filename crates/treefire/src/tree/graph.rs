@@ -177,103 +177,26 @@ impl TreeGraph {
             return Err(GraphError::Empty);
         }
         assert_eq!(parents.len(), n, "RawTree: one parent entry per node");
-        for (i, nd) in nodes.iter().enumerate() {
-            if !nd.position.is_finite() {
-                return Err(GraphError::NonFinitePosition { node: i, position: nd.position.to_array() });
-            }
-            if nd.position.abs().max_element() > MAX_COORDINATE {
-                return Err(GraphError::TooFar { node: i, position: nd.position.to_array() });
-            }
-            if !(nd.radius.is_finite() && nd.radius > 0.0 && nd.radius <= MAX_RADIUS) {
-                return Err(GraphError::BadRadius { node: i, radius: nd.radius });
-            }
-        }
-        let mut root = None;
-        for (i, p) in parents.iter().enumerate() {
-            match *p {
-                None => match root {
-                    None => root = Some(i),
-                    Some(first) => return Err(GraphError::MultipleRoots { first, second: i }),
-                },
-                Some(p) if p == i => return Err(GraphError::SelfParent { node: i }),
-                Some(p) if p >= n => return Err(GraphError::MissingParent { node: i, parent: p }),
-                Some(_) => {}
-            }
-        }
-        let root = root.ok_or(GraphError::NoRoot)?;
-        for (l, leaf) in leaves.iter().enumerate() {
-            if leaf.node as usize >= n {
-                return Err(GraphError::LeafNode { leaf: l, node: leaf.node as usize });
-            }
-            let finite = leaf.position.is_finite() && leaf.normal.is_finite() && leaf.area.is_finite();
-            let near = leaf.position.abs().max_element() <= MAX_COORDINATE;
-            if !(finite && near && leaf.area > 0.0 && leaf.area <= MAX_LEAF_AREA) {
-                return Err(GraphError::BadLeaf { leaf: l });
-            }
-        }
-
-        // Children lists over input indices (CSR), iteration-free of recursion.
-        let mut count = vec![0u32; n + 1];
-        for p in parents.iter().flatten() {
-            count[*p + 1] += 1;
-        }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut kids = vec![0u32; n - 1];
-        for (i, p) in parents.iter().enumerate() {
-            if let Some(p) = *p {
-                kids[fill[p] as usize] = i as u32;
-                fill[p] += 1;
-            }
-        }
-
-        // Breadth-first from the root; `rep[i]` is the stored node that input
-        // node i became (itself, or the node it was merged into).
-        const NONE: u32 = u32::MAX;
-        let mut rep = vec![NONE; n];
-        let mut out_nodes = Vec::with_capacity(n);
-        let mut out_parent = Vec::with_capacity(n);
-        let mut source_index = Vec::with_capacity(n);
-        let mut queue = std::collections::VecDeque::with_capacity(n);
-        rep[root] = 0;
-        out_nodes.push(nodes[root]);
-        out_parent.push(NONE);
-        source_index.push(root as u32);
-        queue.push_back(root);
-        let mut merged = 0usize;
-        let mut visited = 1usize;
-        while let Some(i) = queue.pop_front() {
-            for &c in &kids[count[i] as usize..count[i + 1] as usize] {
-                let c = c as usize;
-                visited += 1;
-                let pr = rep[i];
-                if nodes[c].position.distance(out_nodes[pr as usize].position) < MERGE_DISTANCE {
-                    rep[c] = pr;
-                    merged += 1;
-                } else {
-                    rep[c] = out_nodes.len() as u32;
-                    out_nodes.push(nodes[c]);
-                    out_parent.push(pr);
-                    source_index.push(c as u32);
-                }
-                queue.push_back(c);
-            }
-        }
-        if visited < n {
-            let node = rep.iter().position(|&r| r == NONE).unwrap_or(0);
+        check_nodes(&nodes)?;
+        let root = find_root(&parents)?;
+        check_leaves(&leaves, n)?;
+        let (count, kids) = children_csr(&parents);
+        let order = breadth_first(&nodes, root, &count, &kids);
+        if order.visited < n {
+            let node = order.rep.iter().position(|&r| r == NONE).unwrap_or(0);
             return Err(GraphError::Cycle { node });
         }
-        if out_nodes.len() < 2 {
+        if order.nodes.len() < 2 {
             return Err(GraphError::Degenerate);
         }
         let mut warnings = Vec::new();
+        let merged = order.merged;
         if merged > 0 {
             warnings.push(format!("merged {merged} node(s) coincident with their parent (zero-length edges)"));
         }
+        let rep = order.rep;
         let leaves = leaves.into_iter().map(|l| Leaf { node: rep[l.node as usize], ..l }).collect();
-        let graph = Self::assemble(out_nodes, out_parent, leaves, source_index);
+        let graph = Self::assemble(order.nodes, order.parent, leaves, order.source_index);
         Ok(BuiltTree { graph, warnings })
     }
 
@@ -471,6 +394,132 @@ impl TreeGraph {
         }
         g
     }
+}
+
+/// No stored node: the parent of the root and the `rep` of an unvisited node.
+const NONE: u32 = u32::MAX;
+
+/// [`TreeGraph::from_parents`]'s check of the nodes' positions and radii.
+fn check_nodes(nodes: &[TreeNode]) -> Result<(), GraphError> {
+    for (i, nd) in nodes.iter().enumerate() {
+        if !nd.position.is_finite() {
+            return Err(GraphError::NonFinitePosition { node: i, position: nd.position.to_array() });
+        }
+        if nd.position.abs().max_element() > MAX_COORDINATE {
+            return Err(GraphError::TooFar { node: i, position: nd.position.to_array() });
+        }
+        if !(nd.radius.is_finite() && nd.radius > 0.0 && nd.radius <= MAX_RADIUS) {
+            return Err(GraphError::BadRadius { node: i, radius: nd.radius });
+        }
+    }
+    Ok(())
+}
+
+/// The single root of `parents` (the one node without a parent), after
+/// checking that every parent index names another existing node.
+fn find_root(parents: &[Option<usize>]) -> Result<usize, GraphError> {
+    let n = parents.len();
+    let mut root = None;
+    for (i, p) in parents.iter().enumerate() {
+        match *p {
+            None => match root {
+                None => root = Some(i),
+                Some(first) => return Err(GraphError::MultipleRoots { first, second: i }),
+            },
+            Some(p) if p == i => return Err(GraphError::SelfParent { node: i }),
+            Some(p) if p >= n => return Err(GraphError::MissingParent { node: i, parent: p }),
+            Some(_) => {}
+        }
+    }
+    root.ok_or(GraphError::NoRoot)
+}
+
+/// [`TreeGraph::from_parents`]'s check of the leaves (node index, finite
+/// values, position range, area).
+fn check_leaves(leaves: &[Leaf], n: usize) -> Result<(), GraphError> {
+    for (l, leaf) in leaves.iter().enumerate() {
+        if leaf.node as usize >= n {
+            return Err(GraphError::LeafNode { leaf: l, node: leaf.node as usize });
+        }
+        let finite = leaf.position.is_finite() && leaf.normal.is_finite() && leaf.area.is_finite();
+        let near = leaf.position.abs().max_element() <= MAX_COORDINATE;
+        if !(finite && near && leaf.area > 0.0 && leaf.area <= MAX_LEAF_AREA) {
+            return Err(GraphError::BadLeaf { leaf: l });
+        }
+    }
+    Ok(())
+}
+
+/// Children lists over input indices (CSR), iteration-free of recursion:
+/// the children of node i are `kids[count[i]..count[i + 1]]`.
+fn children_csr(parents: &[Option<usize>]) -> (Vec<u32>, Vec<u32>) {
+    let n = parents.len();
+    let mut count = vec![0u32; n + 1];
+    for p in parents.iter().flatten() {
+        count[*p + 1] += 1;
+    }
+    for i in 0..n {
+        count[i + 1] += count[i];
+    }
+    let mut fill = count.clone();
+    let mut kids = vec![0u32; n - 1];
+    for (i, p) in parents.iter().enumerate() {
+        if let Some(p) = *p {
+            kids[fill[p] as usize] = i as u32;
+            fill[p] += 1;
+        }
+    }
+    (count, kids)
+}
+
+/// The stored nodes in breadth-first order, from [`breadth_first`].
+struct BreadthFirst {
+    nodes: Vec<TreeNode>,
+    parent: Vec<u32>,
+    source_index: Vec<u32>,
+    /// `rep[i]`: the stored node that input node i became (itself, or the
+    /// node it was merged into); [`NONE`] if never reached.
+    rep: Vec<u32>,
+    /// Nodes merged into their parent.
+    merged: usize,
+    /// Input nodes reached from the root.
+    visited: usize,
+}
+
+/// Breadth-first from the root over the CSR children lists, merging nodes
+/// closer than [`MERGE_DISTANCE`] to their (stored) parent.
+fn breadth_first(nodes: &[TreeNode], root: usize, count: &[u32], kids: &[u32]) -> BreadthFirst {
+    let n = nodes.len();
+    let mut rep = vec![NONE; n];
+    let mut out_nodes = Vec::with_capacity(n);
+    let mut out_parent = Vec::with_capacity(n);
+    let mut source_index = Vec::with_capacity(n);
+    let mut queue = std::collections::VecDeque::with_capacity(n);
+    rep[root] = 0;
+    out_nodes.push(nodes[root]);
+    out_parent.push(NONE);
+    source_index.push(root as u32);
+    queue.push_back(root);
+    let mut merged = 0usize;
+    let mut visited = 1usize;
+    while let Some(i) = queue.pop_front() {
+        for &c in &kids[count[i] as usize..count[i + 1] as usize] {
+            let c = c as usize;
+            visited += 1;
+            let pr = rep[i];
+            if nodes[c].position.distance(out_nodes[pr as usize].position) < MERGE_DISTANCE {
+                rep[c] = pr;
+                merged += 1;
+            } else {
+                rep[c] = out_nodes.len() as u32;
+                out_nodes.push(nodes[c]);
+                out_parent.push(pr);
+                source_index.push(c as u32);
+            }
+            queue.push_back(c);
+        }
+    }
+    BreadthFirst { nodes: out_nodes, parent: out_parent, source_index, rep, merged, visited }
 }
 
 #[cfg(test)]
