@@ -13,10 +13,11 @@ use super::tiles::{QuietTest, TileActivity, VelocityTiles};
 use super::turbulence::{
     eddy_scalar_pass, eddy_substeps, eddy_viscosity_step, inv_ambient_kelvin, EddyFields, EddyModel, EddyPass,
 };
-use super::velocity::{all_finite, centre_velocity, centre_velocity_rows, divergence, rms, MacVelocity};
+use super::velocity::{all_finite, centre_velocity, centre_velocity_rows, MacVelocity};
 use crate::params::{FluidParams, ParamError, SimulationParams};
 use glam::Vec3;
 
+mod access;
 mod checkpoint_state;
 
 /// Wall-clock time of each stage of the last step.
@@ -495,111 +496,6 @@ impl FluidSolver {
         debug_assert!(all_finite(&self.temp), "non-finite temperature after stage `{stage}`");
         debug_assert!(all_finite(&self.smoke), "non-finite smoke after stage `{stage}`");
     }
-
-    /// The domain.
-    pub fn domain(&self) -> &FluidDomain {
-        &self.domain
-    }
-    /// The parameters.
-    pub fn params(&self) -> &FluidParams {
-        &self.params
-    }
-    /// Mutable parameters (e.g. to change the solver between steps; values are not re-validated).
-    pub fn params_mut(&mut self) -> &mut FluidParams {
-        &mut self.params
-    }
-    /// Ambient temperature, °C.
-    pub fn ambient(&self) -> f32 {
-        self.ambient
-    }
-    /// Simulated time, s.
-    pub fn time(&self) -> f32 {
-        self.time
-    }
-    /// Stage timings of the last step.
-    pub fn timings(&self) -> StageTimings {
-        self.timings
-    }
-    /// The emitters.
-    pub fn emitters(&self) -> &[Emitter] {
-        &self.emitters
-    }
-    /// Adds an emitter while the fire runs (the viewer's tools); validated
-    /// first, the error names it `emitters[<new index>]`. Returns its index.
-    pub fn add_emitter(&mut self, e: Emitter) -> Result<usize, ParamError> {
-        e.validate(self.emitters.len())?;
-        self.emitters.push(e);
-        Ok(self.emitters.len() - 1)
-    }
-    /// Replaces emitter `index` (validated first; an unknown index is an error).
-    pub fn set_emitter(&mut self, index: usize, e: Emitter) -> Result<(), ParamError> {
-        e.validate(index)?;
-        let n = self.emitters.len();
-        let slot = self.emitters.get_mut(index).ok_or_else(|| ParamError {
-            field: format!("emitters[{index}]"),
-            value: format!("{index}"),
-            reason: format!("no such emitter ({n} exist)"),
-        })?;
-        *slot = e;
-        Ok(())
-    }
-    /// Removes emitter `index` (later indices shift down); returns it, or `None` if unknown.
-    pub fn remove_emitter(&mut self, index: usize) -> Option<Emitter> {
-        (index < self.emitters.len()).then(|| self.emitters.remove(index))
-    }
-    /// Temperature excess over ambient, K, on the scalar grid (x fastest).
-    pub fn temperature_excess(&self) -> &[f32] {
-        &self.temp
-    }
-    /// Mutable temperature excess (for initial conditions).
-    pub fn temperature_excess_mut(&mut self) -> &mut [f32] {
-        &mut self.temp
-    }
-    /// Smoke density on the scalar grid.
-    pub fn smoke(&self) -> &[f32] {
-        &self.smoke
-    }
-    /// Mutable smoke density.
-    pub fn smoke_mut(&mut self) -> &mut [f32] {
-        &mut self.smoke
-    }
-    /// The MAC velocity.
-    pub fn velocity(&self) -> &MacVelocity {
-        &self.vel
-    }
-    /// Mutable MAC velocity (for initial conditions).
-    pub fn velocity_mut(&mut self) -> &mut MacVelocity {
-        self.vel_scratch.drop_traces();
-        &mut self.vel
-    }
-    /// Projects the current velocity with the configured solver on the whole
-    /// grid (for tests and tools; no velocity tiles).
-    pub fn project_now(&mut self) {
-        let s = SolverSettings {
-            solver: self.params.solver,
-            jacobi_iterations: self.params.jacobi_iterations,
-            multigrid_cycles: self.params.multigrid_cycles,
-        };
-        self.vel_scratch.drop_traces();
-        self.projection.project(&mut self.vel, self.domain.dx, s);
-    }
-    /// RMS of the discrete divergence of the current velocity, s⁻¹.
-    pub fn divergence_rms(&mut self) -> f32 {
-        let (d, dx) = (self.domain.dims, self.domain.dx);
-        divergence(&self.vel, d, dx, &mut self.forces.coarse_t);
-        rms(&self.forces.coarse_t[..d.len()])
-    }
-    /// Speed |u| at velocity-cell centres (allocates; for export).
-    pub fn speed(&self) -> Vec<f32> {
-        let d: Dims = self.domain.dims;
-        let mut c = vec![glam::Vec3A::ZERO; d.len()];
-        centre_velocity(&self.vel, d, &mut c);
-        c.iter().map(|v| v.length()).collect()
-    }
-    /// The centred-velocity sampler (valid after a step).
-    pub fn trace(&self) -> TraceVelocity<'_> {
-        self.trace_velocity()
-    }
 }
 
 /// The cells of each scalar row (j, k) that a diffusion of `substeps`
@@ -618,72 +514,4 @@ fn diffusion_rows<'a>(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fluid::emitter::{FireEmitter, WindEmitter};
-
-    /// A fast plume with a fire jet and a gust of wind that ends mid-run, on
-    /// a non-cubic grid (32 cells on the longest side).
-    fn solver() -> FluidSolver {
-        let p = FluidParams { velocity_resolution: 32, ..Default::default() };
-        let domain = FluidDomain::explicit(Vec3::new(-1.0, 0.0, -0.8), Vec3::new(2.0, 2.0, 1.5), &p).unwrap();
-        let fire = Emitter::Fire(FireEmitter {
-            position: Vec3::new(0.1, 0.25, -0.05),
-            radius: 0.2,
-            temperature: 1100.0,
-            speed: 4.0,
-            smoke_rate: 1.0,
-            start: 0.0,
-            end: 1e9,
-        });
-        let wind = Emitter::Wind(WindEmitter {
-            position: Vec3::new(-0.9, 1.0, 0.0),
-            half_size: Vec3::new(0.2, 0.3, 0.3),
-            direction: Vec3::new(1.0, 0.2, 0.1),
-            speed: 6.0,
-            start: 0.3,
-            end: 0.9,
-        });
-        FluidSolver::new(domain, &p, &SimulationParams::default(), vec![fire, wind]).unwrap()
-    }
-
-    fn bits(s: &FluidSolver) -> Vec<u32> {
-        let v = s.velocity();
-        [s.temperature_excess(), s.smoke(), &v.u[..], &v.v[..], &v.w[..]]
-            .iter()
-            .flat_map(|f| f.iter().map(|x| x.to_bits()))
-            .collect()
-    }
-
-    #[test]
-    fn handed_traces_give_the_same_step_as_fresh_ones() {
-        let (mut handed, mut fresh) = (solver(), solver());
-        let mut refreshed = 0;
-        for n in 0..50 {
-            // Another dt for a few steps: the hand-over must be dropped.
-            let dt = if (20..23).contains(&n) { 0.02 } else { 0.03 };
-            refreshed += usize::from(handed.vel_scratch.traces_ready());
-            handed.step(dt);
-            fresh.vel_scratch.drop_traces();
-            fresh.step(dt);
-            assert!(bits(&handed) == bits(&fresh), "step {n}: handed-over traces changed the result");
-        }
-        // Every step but the first and the dt changes had a hand-over (the
-        // jet writes faces every step, so each was a partial refresh).
-        assert!(refreshed >= 45, "only {refreshed} steps used handed-over traces");
-        let t_max = handed.temperature_excess().iter().fold(0.0f32, |m, &v| m.max(v));
-        assert!(t_max > 100.0, "no plume: max ΔT {t_max}");
-    }
-
-    #[test]
-    fn a_written_velocity_drops_the_hand_over() {
-        let mut s = solver();
-        s.step(0.03);
-        assert!(s.vel_scratch.traces_ready());
-        s.velocity_mut().u[5] += 1.0;
-        assert!(!s.vel_scratch.traces_ready());
-        s.step(0.03);
-        s.project_now();
-        assert!(!s.vel_scratch.traces_ready());
-    }
-}
+mod tests;
