@@ -1,4 +1,4 @@
-//! Blackbody transfer function of the fire (Nguyen, Fedkiw & Jensen 2002, §5):
+//! Blackbody transfer function of the fire ([NFJ02 §5]):
 //! Planck's law → CIE XYZ (integrated over the visible spectrum) → von Kries
 //! chromatic adaptation to the white of the hottest flame → linear sRGB.
 //! Precomputed once into a 1D lookup table indexed by temperature in °C.
@@ -19,7 +19,7 @@ pub const LUT_SIZE: usize = 256;
 /// Temperature of the last entry, °C (the first is 0 °C).
 pub const LUT_MAX_C: f32 = 2000.0;
 /// Temperature whose colour maps to display white (the von Kries adaptation), °C.
-// Departure from Nguyen et al. 2002 (who adapt to the hottest visible fire,
+// Departure from [NFJ02] (who adapt to the hottest visible fire,
 // here ~1200 °C): adapting to 2200 °C keeps 900–1200 °C flames orange to yellow
 // on an sRGB display instead of pale tan; the hottest cores still reach
 // yellow-white through the tonemap's saturation.
@@ -29,7 +29,7 @@ pub const WHITE_C: f32 = 2200.0;
 pub const REFERENCE_C: f32 = 1150.0;
 /// Luminance of a blackbody at [`REFERENCE_C`] in the renderer's linear scene
 /// units (the sunlit bark is ~0.3). The luminance at any other temperature
-/// follows Planck's law exactly (Nguyen et al. 2002 §5): relative to 1150 °C it
+/// follows Planck's law exactly ([NFJ02 §5]): relative to 1150 °C it
 /// is 0.54 at 1100 °C, 0.027 at 900 °C, 4e-4 at 700 °C and 1e-6 at 500 °C, so
 /// hot gas below ~650 °C is invisible beside the flame, as in a photograph.
 // Exposure choice (not physics): the camera is exposed for the flame, as a
@@ -57,7 +57,7 @@ fn lobe(lambda_nm: f64, mu: f64, s1: f64, s2: f64) -> f64 {
 }
 
 /// CIE 1931 2° colour-matching functions (x̄, ȳ, z̄) at `lambda_nm`.
-// Departure from Nguyen et al. 2002 (tabulated CIE data): the multi-lobe
+// Departure from [NFJ02] (tabulated CIE data): the multi-lobe
 // analytic fit of Wyman, Sloan & Shirley 2013 (JCGT 2(2)), within ~1 % of the
 // table, because it keeps the crate free of a data file.
 pub fn cie_xyz(lambda_nm: f64) -> [f64; 3] {

@@ -91,8 +91,9 @@ fn section_references_name_existing_sections() {
 #[test]
 fn relative_links_in_the_docs_resolve() {
     let root = repo();
-    let mut docs: Vec<PathBuf> =
-        ["README.md", "CHANGELOG.md", "scenes/README.md", "crates/treefire-render/README.md"].map(|p| root.join(p)).to_vec();
+    let mut docs: Vec<PathBuf> = ["README.md", "CHANGELOG.md", "scenes/README.md", "crates/treefire-render/README.md"]
+        .map(|p| root.join(p))
+        .to_vec();
     for e in std::fs::read_dir(root.join("docs")).unwrap().flatten() {
         if e.path().extension().is_some_and(|x| x == "md") {
             docs.push(e.path());

@@ -1,4 +1,4 @@
-//! MacCormack advection with the Selle 2008 limiter ([P17 §5]): a smooth blob
+//! MacCormack advection with the limiter of \[S08\] ([P17 §5]): a smooth blob
 //! in uniform flow converges at second order, creates no new extrema, and a
 //! constant field stays exactly constant.
 

@@ -1,7 +1,7 @@
 //! The plume above a fire emitter against fire-plume correlations
 //! (docs/physics.md, "Plume model"): in the plume region
 //! (3.5–5.5 m) the time-averaged centreline excess temperature is within a
-//! factor 1.6 of Heskestad (1984) and 2.5 of McCaffrey (1979), with the
+//! factor 1.6 of Heskestad \[H84\] and 2.5 of McCaffrey \[M79\], with the
 //! convective heat flux Q_c measured in the run itself, and decays with
 //! height (exponent between −2.4 and −0.6; Heskestad: −5/3).
 //!
@@ -101,7 +101,7 @@ fn run_plume(p: &FluidParams, settle: usize, average: usize) -> Profile {
     prof
 }
 
-/// Heskestad (1984, SFPE Handbook) centreline excess, K, at height z (m) for
+/// Heskestad \[H84\] centreline excess, K, at height z (m) for
 /// convective heat flux `qc` (W) and virtual origin z0 (m).
 fn heskestad_dt(qc: f64, z: f64, z0: f64) -> f64 {
     let rho = AIR_DENSITY as f64;
@@ -121,7 +121,7 @@ fn heskestad_z0(q: f64, diameter: f64) -> f64 {
     0.083 * (q / 1000.0).powf(0.4) - 1.02 * diameter
 }
 
-/// McCaffrey (1979) centreline excess, K: ΔT/T∞ = (κ/(0.9√(2g)))² (z/Q^(2/5))^(2η−1)
+/// McCaffrey \[M79\] centreline excess, K: ΔT/T∞ = (κ/(0.9√(2g)))² (z/Q^(2/5))^(2η−1)
 /// with (κ, η) = (6.8, 1/2) flame, (1.9, 0) intermittent, (1.1, −1/3) plume (Q in kW).
 fn mccaffrey_dt(q: f64, z: f64) -> f64 {
     let zs = z / (q / 1000.0).powf(0.4);

@@ -1,4 +1,4 @@
-//! Flame radiation to nearby fuel: the point-source model (Modak 1977; SFPE
+//! Flame radiation to nearby fuel: the point-source model (\[M77\]; SFPE
 //! Handbook, "Fire hazard calculations for large open hydrocarbon fires").
 //!
 //! A flame of heat release Q radiates χ_r·Q; at distance R it delivers the

@@ -1,4 +1,4 @@
-//! Advection: MacCormack (1969) with the limiter of Selle et al. 2008, "An
+//! Advection: MacCormack \[M69\] with the limiter of \[S08\], "An
 //! Unconditionally Stable MacCormack Method" ([P17 §5]), and an RK2 backtrace.
 //!
 //! For a field φ and the step dt:
@@ -6,7 +6,7 @@
 //! 2. φ̃ = φ̂(x + dt·u) — the reverse (forward) step, at the RK2 head p_f;
 //! 3. φⁿ⁺¹ = φ̂ + ½(φⁿ − φ̃);
 //! 4. limiter: if φⁿ⁺¹ leaves [min, max] of the eight φⁿ values the backward
-//!    step interpolated from, revert to φ̂ (Selle 2008 §4); the result is finally
+//!    step interpolated from, revert to φ̂ ([S08 §4]); the result is finally
 //!    clamped to that range, which only removes round-off (so a constant field
 //!    stays bit-exactly constant).
 //!

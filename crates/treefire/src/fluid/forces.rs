@@ -1,9 +1,9 @@
-//! Body forces on the velocity: buoyancy (Fedkiw et al. 2001, Eq. 8),
-//! vorticity confinement (Fedkiw et al. 2001, Eq. 9–11) and damping.
+//! Body forces on the velocity: buoyancy ([FSJ01 Eq. 8]),
+//! vorticity confinement ([FSJ01 Eq. 9–11]) and damping.
 //!
 //! Forces are evaluated at velocity-cell centres, then averaged onto the faces
-//! and integrated with forward Euler ([P17] §5); the damping u·e^(−k·dt) is
-//! integrated analytically ([P17] §5) in the same pass.
+//! and integrated with forward Euler ([P17 §5]); the damping u·e^(−k·dt) is
+//! integrated analytically ([P17 §5]) in the same pass.
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
@@ -15,9 +15,9 @@ use super::velocity::MacVelocity;
 
 mod downsample;
 
-pub use downsample::{downsample, downsample_pair, downsample_pair_quiet};
+pub use downsample::{downsample_pair, downsample_pair_quiet};
 
-/// Buoyancy acceleration along +Y, m s⁻² (Fedkiw 2001 Eq. 8):
+/// Buoyancy acceleration along +Y, m s⁻² ([FSJ01 Eq. 8]):
 /// f = −α_s·S + β·(T − T_amb).
 /// `alpha_s`: smoke weight (m s⁻² per unit smoke), `s`: smoke density,
 /// `beta`: m s⁻² K⁻¹, `dt_excess`: T − T_amb in K.
@@ -26,7 +26,8 @@ pub fn buoyancy(alpha_s: f32, s: f32, beta: f32, dt_excess: f32) -> f32 {
     -alpha_s * s + beta * dt_excess
 }
 
-/// Vorticity-confinement force density (Fedkiw 2001 Eq. 11): f = ε·h·(N × ω),
+#[cfg(test)]
+/// Vorticity-confinement force density ([FSJ01 Eq. 11]): f = ε·h·(N × ω),
 /// with N = ∇|ω| / |∇|ω|| the unit vector towards higher vorticity.
 #[inline(always)]
 pub fn confinement(epsilon: f32, h: f32, grad_mag: Vec3, omega: Vec3) -> Vec3 {

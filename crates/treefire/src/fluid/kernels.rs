@@ -28,7 +28,7 @@ mod avx2;
 #[cfg(test)]
 mod tests;
 
-/// The Selle 2008 combination: MacCormack value, reverted to the
+/// The combination of \[S08\]: MacCormack value, reverted to the
 /// semi-Lagrangian one when outside `[lo, hi]`, then clamped.
 #[inline(always)]
 pub fn selle_limit(phi_n: f32, phi_hat: f32, phi_tilde: f32, lo: f32, hi: f32) -> f32 {

@@ -1,8 +1,8 @@
-//! Fire: the 3D grid fluid of [P17 §5] (Eq. 2–3), after Fedkiw et al. 2001.
+//! Fire: the 3D grid fluid of [P17 §5] (Eq. 2–3), after \[FSJ01\].
 //!
 //! One [`FluidSolver::step`]:
 //! 1. emitters (fire jets, wind, held heat) — `emitter`;
-//! 2. advect velocity (MacCormack + Selle 2008 limiter, RK2) — `advect`;
+//! 2. advect velocity (MacCormack + the limiter of \[S08\], RK2) — `advect`;
 //! 3. forces: buoyancy, vorticity confinement, damping — `forces`;
 //! 4. project: divergence → solve (Jacobi / multigrid / MG-PCG) → subtract gradient — `projection`;
 //! 5. advect T and S (one fused pass) — `advect`;

@@ -1,4 +1,4 @@
-//! [`FluidSolver`]: the fire of [P17] §5 on the grids of `grid`, one
+//! [`FluidSolver`]: the fire of [P17 §5] on the grids of `grid`, one
 //! [`FluidSolver::step`] per frame.
 
 use std::time::{Duration, Instant};
@@ -158,7 +158,7 @@ impl FluidSolver {
         })
     }
 
-    /// Advances the fire by `dt` seconds (Lie splitting, [P17] §5).
+    /// Advances the fire by `dt` seconds (Lie splitting, [P17 §5]).
     pub fn step(&mut self, dt: f32) {
         let t = self.stamp();
         self.apply_emitters(dt);

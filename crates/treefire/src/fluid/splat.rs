@@ -18,13 +18,6 @@ pub const AIR_DENSITY: f32 = 1.2;
 /// Specific heat capacity of air at constant pressure. J kg⁻¹ K⁻¹.
 pub const AIR_CP: f32 = 1005.0;
 
-/// Temperature rise of a cell of volume `v_cell` (m³) receiving `energy` (J)
-/// with weight `w`: ΔT = E·w/(ρ_air·c_p·V_cell). K.
-#[inline]
-pub fn heat_to_temperature(energy: f32, w: f32, v_cell: f32) -> f32 {
-    energy * w / (AIR_DENSITY * AIR_CP * v_cell)
-}
-
 /// Whether `p` (relative to the origin, m) lies in the box of `d` cells of size `h`.
 #[inline(always)]
 fn inside(d: Dims, h: f32, p: Vec3) -> bool {
@@ -369,7 +362,7 @@ impl FluidSolver {
     /// The positions of a burning tree are spread over the box, and each
     /// splat touches four cache lines of two 8 MB (128³) buffers: the serial
     /// scatter was bound by the latency of those misses (≈ 2 ms per frame for
-    /// the Fig. 1 tree of [P17] Table 1), which two threads overlap.
+    /// the Fig. 1 tree of [P17 Table 1]), which two threads overlap.
     ///
     /// Only the corners inside the grid are touched: an infinite
     /// `heat_w[i]·dt` makes those cells infinite and nothing else (the

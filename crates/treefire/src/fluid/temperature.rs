@@ -1,4 +1,4 @@
-//! Temperature and smoke updates after advection ([P17] Eq. 2–3):
+//! Temperature and smoke updates after advection ([P17 Eq. 2–3]):
 //! diffusion α∇²T (explicit, substepped when needed), radiative cooling
 //! (integrated analytically) and the sources s_T, s_S, fused into one pass.
 //!
@@ -31,14 +31,14 @@ pub fn diffusion_substeps(alpha: f32, dt: f32, dx: f32) -> u32 {
     ((r / MAX_DIFFUSION_NUMBER).ceil() as u32).max(1)
 }
 
-/// Radiative cooling ([P17] Eq. 2, after Nguyen et al. 2002), integrated
+/// Radiative cooling ([P17 Eq. 2], after \[NFJ02\]), integrated
 /// analytically over dt on the normalised temperature θ = (T − T_amb)/T_ref:
 /// dθ/dt = −γ·|θ|³·θ  ⇒  θ(t+dt) = θ / (1 + 3γ|θ|³dt)^(1/3).
 ///
 /// `excess`: T − T_amb (K); `gamma_dt`: γ·dt (unitless, γ in s⁻¹);
 /// `inv_t_ref`: 1/T_ref (K⁻¹). Returns the new excess.
 ///
-/// Departure from [P17]: Table 2's γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C has
+/// Departure from \[P17\]: Table 2's γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C has
 /// no consistent unit; on θ it is a rate, and the sign makes cooling pull
 /// towards ambient from both sides (a cold blob warms).
 #[inline(always)]

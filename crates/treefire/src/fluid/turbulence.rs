@@ -1,7 +1,7 @@
 //! The plume model (docs/physics.md "Plume model"):
 //! what the coarse fire grid does not resolve.
 //!
-//! - Sub-grid mixing: a Smagorinsky (1963) eddy diffusivity for T and S,
+//! - Sub-grid mixing: a Smagorinsky \[S63\] eddy diffusivity for T and S,
 //!   α_t = (C_s Δ)²·|S̄| / Pr_t, with |S̄| = √(2 S̄ᵢⱼ S̄ᵢⱼ) the resolved strain
 //!   rate of the velocity grid and Δ its cell size, added to the molecular α
 //!   in a conservative (flux-form) explicit diffusion of T and S that also
@@ -9,9 +9,9 @@
 //! - Ideal-gas buoyancy: the buoyant acceleration of a parcel is
 //!   g·ΔT/T (T absolute), not the Boussinesq g·ΔT/T_amb.
 //!
-//! Departure from [P17]: §5 and Table 2 diffuse T with the molecular
+//! Departure from \[P17\]: §5 and Table 2 diffuse T with the molecular
 //! α = 0.8e-4 m² s⁻¹ only and use the Boussinesq buoyancy of Fedkiw et al.
-//! 2001, because [P17] runs at 64³ over a single tree; at that resolution the
+//! 2001, because \[P17\] runs at 64³ over a single tree; at that resolution the
 //! plume's entrainment of cold air is sub-grid, and without a model of it
 //! the plume stays at the flame temperature to the top of the domain
 //! (measured for the default scene's ground fire: 1070 K excess at 4.7 m,
@@ -30,9 +30,6 @@ mod scalar;
 
 pub use scalar::{eddy_scalar_pass, EddyFields, EddyPass};
 
-/// Upper limit of `fire.eddy_substeps`.
-pub const MAX_EDDY_SUBSTEPS: u32 = 8;
-
 /// Longest scalar row the pass supports (2 × the largest velocity resolution).
 pub const MAX_ROW: usize = 512;
 
@@ -40,7 +37,7 @@ pub const MAX_ROW: usize = 512;
 pub const KELVIN: f32 = 273.15;
 
 /// |S̄| = √(2 S̄ᵢⱼ S̄ᵢⱼ), s⁻¹, from the velocity gradient `g[i][j]` = ∂uᵢ/∂xⱼ
-/// (S̄ᵢⱼ = ½(∂uᵢ/∂xⱼ + ∂uⱼ/∂xᵢ); Smagorinsky 1963).
+/// (S̄ᵢⱼ = ½(∂uᵢ/∂xⱼ + ∂uⱼ/∂xᵢ); \[S63\]).
 #[inline(always)]
 pub fn strain_rate(g: [[f32; 3]; 3]) -> f32 {
     let d = g[0][0] * g[0][0] + g[1][1] * g[1][1] + g[2][2] * g[2][2];

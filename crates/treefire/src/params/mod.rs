@@ -111,7 +111,7 @@ declare_params! {
         /// phase: the wood smoulders (smoke, no heat to the air). Between half of it
         /// and it the flame fades in smoothly. 2–4 g m⁻² s⁻¹ is the measured range
         /// for wood at ignition and extinction (Drysdale, *An Introduction to Fire
-        /// Dynamics*, §6.3; Lyon & Quintiere 2007).
+        /// Dynamics* [D11 §6.3]; \[LQ07\]).
         critical_mass_flux: f32 = 2.5e-3 => real(0.0, 0.1), unit "kg m^-2 s^-1" {
             symbol: "", eq: "", source: "measured 2–4 g m⁻² s⁻¹ [D11 §6.3; LQ07]",
             slider: None, meaning: "critical mass flux for flaming",
@@ -139,7 +139,7 @@ declare_params! {
         ///
         /// Departure from [P17 §6]: the paper has no blow-off. Small diffusion
         /// flames on thin fuels blow off in air streams of a few to ~10–15 m/s
-        /// (Damköhler-number extinction; Fernandez-Pello & Hirano 1983), while
+        /// (Damköhler-number extinction; \[FH83\]), while
         /// fire plumes of 1–3 m/s keep them; 10 m/s leaves every plume speed of
         /// our scenes alone and lets a strong gust put a fire out ([P17 Fig. 11]).
         blow_off_speed: f32 = 10.0 => real(0.0, 200.0), unit "m s^-1" {
@@ -223,7 +223,7 @@ declare_params! {
         /// dθ/dt = −γ θ⁴.
         ///
         /// Departure from [P17 Table 2]: Table 2 prints γ = −0.008 s⁻¹ on (T − T_amb)⁴ in °C,
-        /// which is not dimensionally consistent; we follow Nguyen et al. 2002 and cool a
+        /// which is not dimensionally consistent; we follow \[NFJ02\] and cool a
         /// normalised temperature. The sign is carried by the equation.
         gamma: f32 = 0.008 => real(0.0, 10.0), unit "s^-1" {
             symbol: "|γ|", eq: "[P17 Eq. 2]", source: "[P17 Table 2]; normalised after [NFJ02]",

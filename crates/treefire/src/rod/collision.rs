@@ -1,4 +1,4 @@
-//! Contacts of rod particles (PBD, Müller et al. 2007): with the ground plane,
+//! Contacts of rod particles (PBD, \[M07\]): with the ground plane,
 //! and between particles of different branches.
 //!
 //! Particles are spheres of the current branch radius. A contact is an

@@ -1,4 +1,4 @@
-//! Tree-structured direct solve of one XPBD substep (Baraff 1996, "Linear-time
+//! Tree-structured direct solve of one XPBD substep (\[B96\], "Linear-time
 //! dynamics using Lagrange multipliers"; applied to stiff rods by Deul et al.
 //! 2018, "Direct position-based solver for stiff rods").
 //!

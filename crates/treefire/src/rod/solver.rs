@@ -1,6 +1,6 @@
 //! The rod state of one tree and its XPBD substep loop (\[KS16\], [P17 §4], §6.3.2).
 //!
-//! XPBD with substeps (Macklin et al. 2016, 2019): every frame is split into
+//! XPBD with substeps ([MMC16; M19]): every frame is split into
 //! `substeps` substeps; the Lagrange multipliers start at zero in every substep,
 //! so none are stored. One substep:
 //! 1. predict: v += h·(g + f/m), x += h·v; q += ½·h·ω̂·q ([KS16 Eq. 18–20]);

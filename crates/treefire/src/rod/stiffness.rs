@@ -1,5 +1,5 @@
 //! Physical stiffness of a round wooden rod element and the XPBD compliances
-//! built from it ([P17 §6.3.2], [KS16 §4]; XPBD: Macklin et al. 2016).
+//! built from it ([P17 §6.3.2], [KS16 §4]; XPBD: \[MMC16\]).
 //!
 //! A rod of radius r has cross-section A = πr², second moment I = πr⁴/4 and
 //! polar moment J = πr⁴/2. Its elastic energy per unit length is

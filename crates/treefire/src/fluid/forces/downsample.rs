@@ -32,18 +32,6 @@ fn downsample_row(fine: &[f32], fd: Dims, up: usize, o: &mut [f32], j: usize, k:
     o.iter_mut().for_each(|v| *v *= w);
 }
 
-/// Averages a scalar field at `up`× resolution down to the velocity cells.
-pub fn downsample(fine: &[f32], fd: Dims, up: usize, out: &mut [f32], d: Dims) {
-    let w = 1.0 / (up * up * up) as f32;
-    out[..d.len()].par_chunks_mut(d.slab()).enumerate().for_each(|(k, slab)| {
-        with_avx2!(|| {
-            for j in 0..d.ny {
-                downsample_row(fine, fd, up, &mut slab[j * d.nx..(j + 1) * d.nx], j, k, w);
-            }
-        })
-    });
-}
-
 /// [`downsample`] of two fields (T and S) in one parallel pass; the same
 /// operations per field, so bit-identical to two calls.
 pub fn downsample_pair(fine: [&[f32]; 2], fd: Dims, up: usize, out: [&mut [f32]; 2], d: Dims) {
