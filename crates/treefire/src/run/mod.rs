@@ -419,6 +419,11 @@ impl Run {
         if self.exports.plots {
             observer.write_plots(&self.out.join("plots"), &self.rows).map_err(RunError::Plots)?;
         }
+        Ok(self.summary())
+    }
+
+    /// The summary of the rows so far, with the per-tree summaries.
+    fn summary(&self) -> Summary {
         let mut summary = summarize(&self.rows, DEFAULT_FLAME_THRESHOLD_W, self.initial_mass, self.counts);
         summary.trees = summarize_trees(
             &self.tree_rows,
@@ -426,7 +431,7 @@ impl Run {
             &self.tree_initial_mass,
             &tree_sources(&self.scene),
         );
-        Ok(summary)
+        summary
     }
 
     /// Ends a run whose every frame ran: closes the exports (the USD stage),
@@ -476,13 +481,7 @@ impl Run {
         if let Some(exporter) = self.exporter.take() {
             exporter.finish()?;
         }
-        let mut summary = summarize(&self.rows, DEFAULT_FLAME_THRESHOLD_W, self.initial_mass, self.counts);
-        summary.trees = summarize_trees(
-            &self.tree_rows,
-            DEFAULT_FLAME_THRESHOLD_W,
-            &self.tree_initial_mass,
-            &tree_sources(&self.scene),
-        );
+        let summary = self.summary();
         let frames_done = blowup.frame.saturating_sub(1);
         let mut json = serde_json::to_value(&summary)?;
         if let Some(obj) = json.as_object_mut() {
