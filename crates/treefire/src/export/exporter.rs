@@ -19,7 +19,7 @@ use glam::Vec3;
 use super::npy::ExportError;
 use super::ply::{write_ply, Column, Element};
 use super::usd::{TreeSample, UsdAnimation};
-use super::vdb::{write_vdb, FloatGrid, Meta};
+use super::vdb::{write_vdb, Grid, Meta, Values, WriteOptions};
 use super::vertex_values::{disc_diameter, vertex_means};
 use crate::mesh::char_deformation::VertexTriangles;
 use crate::world::World;
@@ -30,8 +30,26 @@ pub const EXPORT_NAMES: [&str; 6] = ["vdb", "usd", "ply", "npy", "state", "plots
 /// Temperature excess below which an air voxel is left out of the VDB, K:
 /// a hundredth of a degree is invisible in any render.
 pub const VDB_TEMPERATURE_TOLERANCE: f32 = 0.01;
-/// Smoke density below which a voxel is left out of the VDB.
+/// Solver smoke density S below which a voxel is left out of the VDB.
 pub const VDB_DENSITY_TOLERANCE: f32 = 1e-4;
+/// Air speed below which a voxel's `vel` is left out of the VDB (unless its
+/// temperature or smoke is written), m s⁻¹.
+pub const VDB_SPEED_TOLERANCE: f32 = 1e-3;
+/// VDB `density` per unit of the solver's smoke density S (1: S itself,
+/// which is of order 1 in a plume; see docs/formats.md, "vdb").
+pub const VDB_DENSITY_SCALE: f32 = 1.0;
+/// Rough extinction coefficient of one unit of S, m⁻¹: S_M = 16 units per kg
+/// of wood, soot yield of flaming wood ≈ 0.015 kg/kg, mass extinction of
+/// soot ≈ 8.7 m² g⁻¹ (0.015/16 kg × 8.7e3 m² kg⁻¹). Metadata only.
+pub const VDB_SMOKE_EXTINCTION_PER_M: f32 = 8.2;
+/// Absolute temperature at which the VDB `heat` grid reaches 1, K
+/// (1300 °C, the hottest wood flame the combustion model lets the air reach by default).
+pub const VDB_HEAT_REFERENCE_K: f32 = 1300.0 + KELVIN;
+/// Write the VDB's values as 16-bit floats (OpenVDB's `saveFloatAsHalf`):
+/// about half the size, temperature then rounded to 0.25 K near ambient.
+pub const VDB_SAVE_AS_HALF: bool = false;
+/// 0 °C in kelvin.
+const KELVIN: f32 = 273.15;
 
 /// An export name that is not one of [`EXPORT_NAMES`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -169,38 +187,73 @@ impl Exporter {
         Ok(())
     }
 
-    /// The fire's temperature (excess over ambient, K) and smoke as one VDB.
+    /// The fire as one VDB: `density`, `temperature` (K), `heat` and `vel`
+    /// (docs/formats.md, "vdb").
     fn write_vdb(&self, world: &World, path: &Path) -> Result<(), ExportError> {
         let f = &world.fluid;
         let d = f.domain();
         let dx = d.scalar_dx() as f64;
         let first = d.origin.to_array().map(|o| o as f64 + 0.5 * dx);
         let dims = d.scalar_dims().as_array();
-        let grid = |name, data, tolerance, meta| FloatGrid {
+        let excess = f.temperature_excess();
+        let amb_k = f.ambient() + KELVIN;
+        let hot: Vec<bool> = excess.iter().map(|&e| e.abs() > VDB_TEMPERATURE_TOLERANCE).collect();
+        let warm: Vec<bool> = excess.iter().map(|&e| e > VDB_TEMPERATURE_TOLERANCE).collect();
+        let smoky: Vec<bool> = f.smoke().iter().map(|&s| s > VDB_DENSITY_TOLERANCE).collect();
+        let temp: Vec<f32> = excess.iter().map(|&e| e + amb_k).collect();
+        let span = VDB_HEAT_REFERENCE_K - amb_k;
+        let heat: Vec<f32> = excess.iter().map(|&e| (e / span).clamp(0.0, 1.0)).collect();
+        let density: Vec<f32> = f.smoke().iter().map(|&s| s * VDB_DENSITY_SCALE).collect();
+        let vel = super::grids::velocity_at_scalar_centres(f);
+        let moving: Vec<bool> = (0..vel.len())
+            .map(|n| hot[n] || smoky[n] || vel[n].iter().map(|c| c * c).sum::<f32>() > VDB_SPEED_TOLERANCE.powi(2))
+            .collect();
+        let density_max = density.iter().copied().fold(0.0f32, f32::max);
+        let grid = |name, values, active, background, class, meta| Grid {
             name,
-            data,
+            values,
+            active: Some(active),
             dims,
             voxel_size: dx,
             first_centre: first,
-            background: 0.0,
-            tolerance,
-            class: "fog volume",
+            background,
+            tolerance: 0.0,
+            class,
             meta,
         };
+        let s = |v: &str| Meta::Str(v.into());
+        let density_meta = vec![
+            ("units".into(), s("solver smoke density S times density_scale (S: smoke of 1/S_M kg of pyrolysed wood per m^3)")),
+            ("density_scale".into(), Meta::Float(VDB_DENSITY_SCALE)),
+            ("density_max".into(), Meta::Float(density_max)),
+            ("extinction_per_m_per_unit".into(), Meta::Float(VDB_SMOKE_EXTINCTION_PER_M)),
+        ];
         let temp_meta = vec![
-            ("units".into(), Meta::Str("K above ambient (absolute degC = value + ambient_temperature_c)".into())),
+            ("units".into(), s("K (absolute air temperature)")),
+            ("ambient_temperature_k".into(), Meta::Float(amb_k)),
             ("ambient_temperature_c".into(), Meta::Float(f.ambient())),
         ];
-        let smoke_meta = vec![("units".into(), Meta::Str("1 (unitless smoke density)".into()))];
+        let heat_meta = vec![
+            ("units".into(), s("1: (T - T_ambient)/(heat_reference_k - T_ambient), clamped to [0, 1]")),
+            ("heat_reference_k".into(), Meta::Float(VDB_HEAT_REFERENCE_K)),
+        ];
+        let vel_meta = vec![
+            ("units".into(), s("m s^-1, world axes (+Y up), at voxel centres")),
+            ("vector_type".into(), s("contravariant relative")),
+            ("is_local_space".into(), Meta::Bool(false)),
+        ];
+        let fog = "fog volume";
         let grids = [
-            grid("temperature", f.temperature_excess(), VDB_TEMPERATURE_TOLERANCE, temp_meta),
-            grid("density", f.smoke(), VDB_DENSITY_TOLERANCE, smoke_meta),
+            grid("density", Values::Float(&density), &smoky, [0.0; 3], fog, density_meta),
+            grid("temperature", Values::Float(&temp), &hot, [amb_k; 3], "unknown", temp_meta),
+            grid("heat", Values::Float(&heat), &warm, [0.0; 3], fog, heat_meta),
+            grid("vel", Values::Vec3(&vel), &moving, [0.0; 3], "unknown", vel_meta),
         ];
         let file_meta = [
             ("creator".to_string(), Meta::Str(format!("treefire {}", env!("CARGO_PKG_VERSION")))),
             ("time_s".to_string(), Meta::Double(world.time)),
         ];
-        write_vdb(path, &grids, &file_meta)
+        write_vdb(path, &grids, &file_meta, WriteOptions { compress: true, half: VDB_SAVE_AS_HALF })
     }
 
     /// Per-vertex values of every tree; PLY files and/or a USD sample.

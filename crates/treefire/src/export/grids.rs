@@ -10,10 +10,11 @@
 
 use std::path::Path;
 
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 use serde::Serialize;
 
 use super::npy::{write_atomic, write_field, write_npy, ExportError};
+use crate::fluid::sample::sample_clamped;
 use crate::fluid::velocity::centre_velocity;
 use crate::fluid::FluidSolver;
 
@@ -68,4 +69,31 @@ pub fn write_fire_grids(dir: &Path, step: usize, fluid: &FluidSolver, time_s: f6
         time_s,
     };
     write_atomic(&dir.join(format!("{}.json", stem("velocity"))), &serde_json::to_vec_pretty(&meta).unwrap_or_default())
+}
+
+/// Air velocity at the scalar-cell centres, m s⁻¹, world axes, x fastest:
+/// each MAC component interpolated trilinearly from its faces (clamped at
+/// the walls, as the solver samples velocity). With one scalar cell per
+/// velocity cell this is the mean of the two faces per axis.
+pub fn velocity_at_scalar_centres(fluid: &FluidSolver) -> Vec<[f32; 3]> {
+    let d = fluid.domain();
+    let sd = d.scalar_dims();
+    let up = d.upsample as f32;
+    let vel = fluid.velocity();
+    let mut out = Vec::with_capacity(sd.len());
+    for k in 0..sd.nz {
+        for j in 0..sd.ny {
+            for i in 0..sd.nx {
+                // Position in velocity cells: the face of index n sits at n on its own axis.
+                let x = Vec3::new(i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5) / up;
+                let v = [0, 1, 2].map(|a| {
+                    let mut g = x - Vec3::splat(0.5);
+                    g[a] = x[a];
+                    sample_clamped(vel.component(a), d.face_dims(a), g)
+                });
+                out.push(v);
+            }
+        }
+    }
+    out
 }

@@ -1,6 +1,8 @@
-//! OpenVDB (`.vdb`) writer for float grids: file format version 224
-//! (OpenVDB 7–12 read it), uncompressed, one or more grids per file, each a
-//! standard `Tree_float_5_4_3` (root → 32³ internal → 16³ internal → 8³ leaf).
+//! OpenVDB (`.vdb`) writer: file format version 224 (OpenVDB 7–12 read it),
+//! one or more grids per file, each a standard `Tree_float_5_4_3` or
+//! `Tree_vec3s_5_4_3` (root → 32³ internal → 16³ internal → 8³ leaf), stored
+//! uncompressed or as OpenVDB compresses by default without Blosc
+//! (`COMPRESS_ZIP | COMPRESS_ACTIVE_MASK`), in full or half floats.
 //!
 //! Layout, as OpenVDB's `io/Archive.cc`, `tree/RootNode.h`,
 //! `tree/InternalNode.h`, `tree/LeafNode.h`, `io/Compression.h` and
@@ -10,24 +12,32 @@
 //! - file metadata (a MetaMap), grid count (i32);
 //! - per grid: name, type and instance-parent strings (u32 length + bytes),
 //!   the grid, block and end offsets (3 × i64, absolute), then at the grid
-//!   offset: compression flags (u32 = 0: none), the grid's MetaMap, the
+//!   offset: compression flags (u32: 0 none, 1 zip, 2 active mask), the grid's
+//!   MetaMap (`is_saved_as_half_float` tells readers the value width), the
 //!   transform (`UniformScaleTranslateMap`: translation, scale, voxel size,
 //!   1/scale, 1/scale², 1/(2·scale), each 3 × f64), the topology and, at the
 //!   block offset, the leaf buffers;
-//! - topology: buffer count (i32 = 1), root background (f32), tile count and
+//! - topology: buffer count (i32 = 1), root background (one value, full
+//!   width even in a half file, but rounded to half there), tile count and
 //!   child count (u32), then per root child its origin (3 × i32) and the
-//!   32³ node: child mask, value mask (bit words, u64), a per-node-values
-//!   flag (u8 = 6: all values follow) and its 32768 tile values, then its
-//!   16³ children likewise (4096 values), each followed by its leaves' value
-//!   masks; buffers: per leaf, in the same order, value mask, flag 6 and 512 values.
+//!   32³ node: child mask, value mask (bit words, u64), its tile values, then
+//!   its 16³ children likewise, each followed by its leaves' value masks;
+//!   buffers: per leaf, in the same order, value mask and its 512 values;
+//! - node values (`io::writeCompressedValues`): uncompressed, a flag u8 = 6
+//!   (all values follow) and every value; compressed, flag 0 (every inactive
+//!   value is the background, so the reader fills them from it) and only the
+//!   active values in index order, as one zip chunk: i64 byte count and the
+//!   zlib stream, or minus the count and the raw bytes where zlib would not
+//!   shrink them (`io::zipToStream`). An internal node has no active tiles
+//!   here, so its chunk is empty (count 0). Half floats are IEEE binary16,
+//!   rounded to nearest.
 //!
 //! Within a node the child or voxel offset is x-major: `(x << 2L) | (y << L) | z`
 //! for a node of 2^L children a side, so z varies fastest. Voxel (i, j, k) of
 //! the dense input becomes VDB index (i, j, k); its centre lies at
 //! `first_centre + (i, j, k)·voxel_size` (OpenVDB puts integer index
-//! coordinates at voxel centres). Voxels within `tolerance` of the background
-//! are inactive and read back as the background; a leaf is written only if it
-//! has an active voxel.
+//! coordinates at voxel centres). Inactive voxels hold and read back as the
+//! background; a leaf is written only if it has an active voxel.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -42,8 +52,17 @@ const LIBRARY_VERSION: [u32; 2] = [10, 0];
 const MAGIC: i64 = 0x5644_4220;
 /// `NO_MASK_AND_ALL_VALS`: every value of the node follows, no selection mask.
 const ALL_VALUES: u8 = 6;
+/// `NO_MASK_OR_INACTIVE_VALS`: only the active values follow; inactive ones are the background.
+const NO_MASK_OR_INACTIVE_VALS: u8 = 0;
+/// Per-grid compression flags `COMPRESS_ZIP` and `COMPRESS_ACTIVE_MASK`.
+const COMPRESS_ZIP: u32 = 1;
+const COMPRESS_ACTIVE_MASK: u32 = 2;
+/// zlib level (OpenVDB uses zlib's default).
+const ZIP_LEVEL: u32 = 6;
 /// Grid type of a standard float grid.
 pub const FLOAT_GRID_TYPE: &str = "Tree_float_5_4_3";
+/// Grid type of a standard 3-vector (float) grid.
+pub const VEC3_GRID_TYPE: &str = "Tree_vec3s_5_4_3";
 
 /// Log2 of the leaf side (8 voxels), the lower internal node side in leaves
 /// (16) and the upper one in lower nodes (32).
@@ -95,30 +114,89 @@ impl Meta {
     }
 }
 
-/// A dense float field to write as one VDB grid.
+/// Voxel values of a grid: one float or one 3-vector per voxel.
+#[derive(Debug, Clone, Copy)]
+pub enum Values<'a> {
+    /// `Tree_float_5_4_3`.
+    Float(&'a [f32]),
+    /// `Tree_vec3s_5_4_3`.
+    Vec3(&'a [[f32; 3]]),
+}
+
+impl Values<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Values::Float(v) => v.len(),
+            Values::Vec3(v) => v.len(),
+        }
+    }
+    /// Components per voxel.
+    fn comps(&self) -> usize {
+        match self {
+            Values::Float(_) => 1,
+            Values::Vec3(_) => 3,
+        }
+    }
+    fn grid_type(&self) -> &'static str {
+        match self {
+            Values::Float(_) => FLOAT_GRID_TYPE,
+            Values::Vec3(_) => VEC3_GRID_TYPE,
+        }
+    }
+    /// Voxel `n`'s components (the first `comps()` are used).
+    fn at(&self, n: usize) -> [f32; 3] {
+        match self {
+            Values::Float(v) => [v[n], 0.0, 0.0],
+            Values::Vec3(v) => v[n],
+        }
+    }
+}
+
+/// A dense field to write as one VDB grid.
 #[derive(Debug, Clone)]
-pub struct FloatGrid<'a> {
-    /// Grid name (e.g. "density", "temperature").
+pub struct Grid<'a> {
+    /// Grid name (e.g. "density", "temperature", "vel").
     pub name: &'a str,
     /// Values, x fastest (`i + nx·(j + ny·k)`), as the fire solver stores them.
-    pub data: &'a [f32],
+    pub values: Values<'a>,
+    /// Which voxels are active (same length as the values); `None`: those
+    /// with a component differing from the background by more than `tolerance`.
+    pub active: Option<&'a [bool]>,
     /// Cells along x, y, z.
     pub dims: [usize; 3],
     /// Voxel size, m.
     pub voxel_size: f64,
     /// World position of the centre of voxel (0, 0, 0), m.
     pub first_centre: [f64; 3],
-    /// Background (the value outside the grid and of inactive voxels).
-    pub background: f32,
-    /// Voxels with |value − background| ≤ tolerance are inactive (≥ 0).
+    /// Background (the value outside the grid and of inactive voxels); a
+    /// float grid uses the first component.
+    pub background: [f32; 3],
+    /// Used where `active` is `None` (≥ 0).
     pub tolerance: f32,
     /// Grid class: "fog volume", "level set" or "unknown".
     pub class: &'a str,
-    /// Extra grid metadata (units, ambient temperature, …).
+    /// Extra grid metadata (units, `vector_type`, …).
     pub meta: Vec<(String, Meta)>,
 }
 
-/// One 8³ leaf: origin (voxel index of its minimum corner), active mask, values.
+/// How the grids are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WriteOptions {
+    /// `COMPRESS_ZIP | COMPRESS_ACTIVE_MASK` (only active values, zlib) rather
+    /// than every value of every node uncompressed.
+    pub compress: bool,
+    /// Store values as 16-bit floats (OpenVDB's `saveFloatAsHalf`).
+    pub half: bool,
+}
+
+impl Default for WriteOptions {
+    /// What OpenVDB writes by default without Blosc: zip + active values, full floats.
+    fn default() -> Self {
+        Self { compress: true, half: false }
+    }
+}
+
+/// One 8³ leaf: active mask and values (`comps` per voxel, inactive = background).
 struct Leaf {
     mask: [u64; 8],
     values: Vec<f32>,
@@ -138,11 +216,23 @@ fn child_offset(c: [i32; 3], log2: u32, child_log2: u32) -> usize {
     (x << (2 * log2)) | (y << log2) | z
 }
 
+/// Whether voxel `n` of `g` is active.
+fn is_active(g: &Grid, n: usize) -> bool {
+    if let Some(a) = g.active {
+        return a[n];
+    }
+    let v = g.values.at(n);
+    let c = g.values.comps();
+    (0..c).all(|a| v[a].is_finite()) && (0..c).any(|a| (v[a] - g.background[a]).abs() > g.tolerance)
+}
+
 /// Builds the sparse tree of the active voxels; returns it with the active
 /// voxel count and bounding box.
-fn build_tree(g: &FloatGrid) -> (Tree, u64, Option<IndexBox>) {
+fn build_tree(g: &Grid) -> (Tree, u64, Option<IndexBox>) {
     let [nx, ny, nz] = g.dims;
+    let comps = g.values.comps();
     let n_leaf = |n: usize| n.div_ceil(8);
+    let bg_leaf: Vec<f32> = (0..512).flat_map(|_| g.background[..comps].iter().copied()).collect();
     let mut tree = Tree::new();
     let mut count = 0u64;
     let mut bbox: Option<IndexBox> = None;
@@ -150,7 +240,7 @@ fn build_tree(g: &FloatGrid) -> (Tree, u64, Option<IndexBox>) {
         for ly in 0..n_leaf(ny) {
             for lz in 0..n_leaf(nz) {
                 let origin = [8 * lx as i32, 8 * ly as i32, 8 * lz as i32];
-                let mut leaf = Leaf { mask: [0; 8], values: vec![g.background; 512] };
+                let mut leaf = Leaf { mask: [0; 8], values: bg_leaf.clone() };
                 let mut any = false;
                 for x in 0..8 {
                     for y in 0..8 {
@@ -159,12 +249,12 @@ fn build_tree(g: &FloatGrid) -> (Tree, u64, Option<IndexBox>) {
                             if i >= nx || j >= ny || k >= nz {
                                 continue;
                             }
-                            let v = g.data[i + nx * (j + ny * k)];
-                            if !v.is_finite() || (v - g.background).abs() <= g.tolerance {
+                            let n = i + nx * (j + ny * k);
+                            if !is_active(g, n) {
                                 continue;
                             }
                             let at = (x << 6) | (y << 3) | z;
-                            leaf.values[at] = v;
+                            leaf.values[comps * at..comps * (at + 1)].copy_from_slice(&g.values.at(n)[..comps]);
                             leaf.mask[at >> 6] |= 1 << (at & 63);
                             any = true;
                             count += 1;
@@ -238,11 +328,67 @@ impl Out {
     fn pos(&self) -> i64 {
         self.0.len() as i64
     }
+
+    /// A node's values as `io::writeCompressedValues` writes them. Uncompressed:
+    /// flag 6 and every value. Compressed: flag 0 (every inactive value is the
+    /// background, so only the active ones follow, in index order), then the
+    /// zip chunk of those (`io::zipToStream`: i64 byte count and zlib data, or
+    /// minus the count and the raw bytes where zlib would not shrink them).
+    /// `active(n)`: whether value `n` (of `comps` floats) is written when compressed.
+    fn node_values(&mut self, values: &[f32], comps: usize, active: impl Fn(usize) -> bool, opt: WriteOptions) {
+        let mut raw = Vec::with_capacity(4 * values.len());
+        let mut push = |v: f32| {
+            if opt.half {
+                raw.extend_from_slice(&half::f16::from_f32(v).to_le_bytes());
+            } else {
+                raw.extend_from_slice(&v.to_le_bytes());
+            }
+        };
+        if !opt.compress {
+            self.u8(ALL_VALUES);
+            values.iter().for_each(|&v| push(v));
+            self.0.extend_from_slice(&raw);
+            return;
+        }
+        self.u8(NO_MASK_OR_INACTIVE_VALS);
+        for (n, v) in values.chunks_exact(comps).enumerate() {
+            if active(n) {
+                v.iter().for_each(|&v| push(v));
+            }
+        }
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(ZIP_LEVEL));
+        let zipped = std::io::Write::write_all(&mut z, &raw).and_then(|_| z.finish()).ok();
+        match zipped {
+            Some(zipped) if zipped.len() < raw.len() => {
+                self.i64(zipped.len() as i64);
+                self.0.extend_from_slice(&zipped);
+            }
+            _ => {
+                self.i64(-(raw.len() as i64));
+                self.0.extend_from_slice(&raw);
+            }
+        }
+    }
+}
+
+/// `bg` as stored in a half-float file (`io::truncateRealToHalf`), else itself.
+fn stored(bg: f32, opt: WriteOptions) -> f32 {
+    if opt.half {
+        half::f16::from_f32(bg).to_f32()
+    } else {
+        bg
+    }
 }
 
 /// Writes an internal node's masks and tile values: children at `children`
 /// (sorted offsets), tiles inactive at the background (0 under a child).
-fn internal_node(out: &mut Out, log2: u32, children: impl Iterator<Item = usize> + Clone, background: f32) {
+fn internal_node(
+    out: &mut Out,
+    log2: u32,
+    children: impl Iterator<Item = usize> + Clone,
+    bg: &[f32],
+    opt: WriteOptions,
+) {
     let n = 1usize << (3 * log2);
     let mut child_mask = vec![0u64; n / 64];
     for c in children.clone() {
@@ -250,35 +396,46 @@ fn internal_node(out: &mut Out, log2: u32, children: impl Iterator<Item = usize>
     }
     out.words(&child_mask);
     out.words(&vec![0u64; n / 64]);
-    out.u8(ALL_VALUES);
-    let mut values = vec![background; n];
+    let comps = bg.len();
+    let mut values: Vec<f32> = (0..n).flat_map(|_| bg.iter().copied()).collect();
     for c in children {
-        values[c] = 0.0;
+        values[comps * c..comps * (c + 1)].fill(0.0);
     }
-    out.f32s(&values);
+    out.node_values(&values, comps, |_| false, opt);
+}
+
+/// `io::compressionToString` of the flags written.
+fn compression_name(opt: WriteOptions) -> &'static str {
+    if opt.compress {
+        "zip + active values"
+    } else {
+        "none"
+    }
 }
 
 /// Appends one grid (descriptor, metadata, transform, topology, buffers).
-fn write_grid(out: &mut Out, g: &FloatGrid) {
+fn write_grid(out: &mut Out, g: &Grid, opt: WriteOptions) {
     let (tree, count, bbox) = build_tree(g);
+    let comps = g.values.comps();
+    let bg: Vec<f32> = g.background[..comps].iter().map(|&b| stored(b, opt)).collect();
     out.string(g.name);
-    out.string(FLOAT_GRID_TYPE);
+    out.string(g.values.grid_type());
     out.string(""); // not an instance
     let offsets_at = out.0.len();
     out.i64(0);
     out.i64(0);
     out.i64(0);
     let grid_pos = out.pos();
-    out.u32(0); // compression: none
+    out.u32(if opt.compress { COMPRESS_ZIP | COMPRESS_ACTIVE_MASK } else { 0 });
 
     let mut meta: BTreeMap<String, Meta> = g.meta.iter().cloned().collect();
     meta.insert("name".into(), Meta::Str(g.name.into()));
     meta.insert("class".into(), Meta::Str(g.class.into()));
-    meta.insert("file_compression".into(), Meta::Str("none".into()));
-    meta.insert("is_saved_as_half_float".into(), Meta::Bool(false));
+    meta.insert("file_compression".into(), Meta::Str(compression_name(opt).into()));
+    meta.insert("is_saved_as_half_float".into(), Meta::Bool(opt.half));
     meta.insert("file_voxel_count".into(), Meta::Int64(count as i64));
     let leaves: usize = tree.values().flat_map(|u| u.values()).map(|l| l.len()).sum();
-    meta.insert("file_mem_bytes".into(), Meta::Int64((leaves * (512 * 4 + 64)) as i64));
+    meta.insert("file_mem_bytes".into(), Meta::Int64((leaves * (512 * 4 * comps + 64)) as i64));
     if let Some((lo, hi)) = bbox {
         meta.insert("file_bbox_min".into(), Meta::Vec3i(lo));
         meta.insert("file_bbox_max".into(), Meta::Vec3i(hi));
@@ -295,16 +452,16 @@ fn write_grid(out: &mut Out, g: &FloatGrid) {
     out.f64s(&[0.5 / s; 3]);
 
     out.i32(1); // buffer count
-    out.f32s(&[g.background]);
+    out.f32s(&bg);
     out.u32(0); // tiles
     out.u32(tree.len() as u32);
     for (origin, uppers) in &tree {
         for c in origin {
             out.i32(*c);
         }
-        internal_node(out, UPPER_LOG2, uppers.keys().copied(), g.background);
+        internal_node(out, UPPER_LOG2, uppers.keys().copied(), &bg, opt);
         for lowers in uppers.values() {
-            internal_node(out, LOWER_LOG2, lowers.keys().copied(), g.background);
+            internal_node(out, LOWER_LOG2, lowers.keys().copied(), &bg, opt);
             for leaf in lowers.values() {
                 out.words(&leaf.mask);
             }
@@ -313,8 +470,7 @@ fn write_grid(out: &mut Out, g: &FloatGrid) {
     let block_pos = out.pos();
     for leaf in tree.values().flat_map(|u| u.values()).flat_map(|l| l.values()) {
         out.words(&leaf.mask);
-        out.u8(ALL_VALUES);
-        out.f32s(&leaf.values);
+        out.node_values(&leaf.values, comps, |n| leaf.mask[n >> 6] & (1 << (n & 63)) != 0, opt);
     }
     let end_pos = out.pos();
     for (n, v) in [grid_pos, block_pos, end_pos].iter().enumerate() {
@@ -324,7 +480,7 @@ fn write_grid(out: &mut Out, g: &FloatGrid) {
 
 /// A UUID (8-4-4-4-12 hex) derived from the contents, so equal inputs give
 /// byte-identical files.
-fn content_uuid(grids: &[FloatGrid]) -> String {
+fn content_uuid(grids: &[Grid]) -> String {
     let mut h = [0xcbf2_9ce4_8422_2325u64, 0x6c62_272e_07bb_0142u64];
     let mut eat = |b: u8| {
         for (n, x) in h.iter_mut().enumerate() {
@@ -333,14 +489,15 @@ fn content_uuid(grids: &[FloatGrid]) -> String {
     };
     for g in grids {
         g.name.bytes().for_each(&mut eat);
-        g.data.iter().flat_map(|v| v.to_le_bytes()).for_each(&mut eat);
+        let c = g.values.comps();
+        (0..g.values.len()).flat_map(|n| g.values.at(n)[..c].to_vec()).flat_map(|v| v.to_le_bytes()).for_each(&mut eat);
     }
     let hex = format!("{:016x}{:016x}", h[0], h[1]);
     format!("{}-{}-{}-{}-{}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
 }
 
 /// The bytes of a `.vdb` file holding `grids`, with file metadata `file_meta`.
-pub fn vdb_bytes(grids: &[FloatGrid], file_meta: &[(String, Meta)]) -> Vec<u8> {
+pub fn vdb_bytes(grids: &[Grid], file_meta: &[(String, Meta)], opt: WriteOptions) -> Vec<u8> {
     let mut out = Out(Vec::new());
     out.i64(MAGIC);
     out.u32(FILE_VERSION);
@@ -351,35 +508,45 @@ pub fn vdb_bytes(grids: &[FloatGrid], file_meta: &[(String, Meta)]) -> Vec<u8> {
     out.meta_map(&file_meta.iter().cloned().collect());
     out.i32(grids.len() as i32);
     for g in grids {
-        write_grid(&mut out, g);
+        write_grid(&mut out, g, opt);
     }
     out.0
 }
 
-/// Writes `grids` to `path` atomically. Errors if a grid's data does not fill
-/// its dims or its voxel size is not finite and positive.
-pub fn write_vdb(path: &Path, grids: &[FloatGrid], file_meta: &[(String, Meta)]) -> Result<(), ExportError> {
+/// Writes `grids` to `path` atomically. Errors if a grid's values (or active
+/// mask) do not fill its dims or its voxel size is not finite and positive.
+pub fn write_vdb(
+    path: &Path,
+    grids: &[Grid],
+    file_meta: &[(String, Meta)],
+    opt: WriteOptions,
+) -> Result<(), ExportError> {
     for g in grids {
         let ok_size = g.voxel_size.is_finite() && g.voxel_size > 0.0;
-        if g.dims.iter().product::<usize>() != g.data.len() || !ok_size {
-            return Err(ExportError::Shape { path: path.to_path_buf(), len: g.data.len(), shape: g.dims.to_vec() });
+        let n = g.dims.iter().product::<usize>();
+        let ok_mask = g.active.is_none_or(|a| a.len() == n);
+        if n != g.values.len() || !ok_mask || !ok_size {
+            return Err(ExportError::Shape { path: path.to_path_buf(), len: g.values.len(), shape: g.dims.to_vec() });
         }
     }
-    super::npy::write_atomic(path, &vdb_bytes(grids, file_meta))
+    super::npy::write_atomic(path, &vdb_bytes(grids, file_meta, opt))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn grid(data: &[f32], dims: [usize; 3]) -> FloatGrid<'_> {
-        FloatGrid {
+    const RAW: WriteOptions = WriteOptions { compress: false, half: false };
+
+    fn grid(data: &[f32], dims: [usize; 3]) -> Grid<'_> {
+        Grid {
             name: "density",
-            data,
+            values: Values::Float(data),
+            active: None,
             dims,
             voxel_size: 0.1,
             first_centre: [0.05, 0.05, 0.05],
-            background: 0.0,
+            background: [0.0; 3],
             tolerance: 0.0,
             class: "fog volume",
             meta: vec![],
@@ -414,10 +581,32 @@ mod tests {
     }
 
     #[test]
+    fn explicit_mask_and_vectors() {
+        let v = vec![[0.0f32, 1.0, 0.0]; 4 * 4 * 4];
+        let mut active = vec![false; v.len()];
+        active[5] = true;
+        let g = Grid { values: Values::Vec3(&v), active: Some(&active), ..grid(&[], [4, 4, 4]) };
+        let (t, n, _) = build_tree(&g);
+        assert_eq!(n, 1);
+        let leaf = t.values().flat_map(|u| u.values()).flat_map(|l| l.values()).next().unwrap();
+        assert_eq!(leaf.values.len(), 3 * 512);
+        let at = (1 << 6) | (1 << 3); // voxel 5 = (1, 1, 0)
+        assert_eq!(&leaf.values[3 * at..3 * at + 3], &[0.0, 1.0, 0.0]);
+        assert_eq!(&leaf.values[..3], &[0.0; 3], "inactive voxels hold the background");
+    }
+
+    /// Offset of the grid, block and end offsets of the first grid, named `name`.
+    fn offsets(b: &[u8], name: &str, ty: &str) -> [i64; 3] {
+        let offs = 65 + 4 + name.len() + 4 + ty.len() + 4;
+        let rd = |at: usize| i64::from_le_bytes(b[at..at + 8].try_into().unwrap());
+        [rd(offs), rd(offs + 8), rd(offs + 16)]
+    }
+
+    #[test]
     fn header_offsets_and_sizes() {
         let mut d = vec![0.0; 10 * 10 * 10];
         d[0] = 1.0;
-        let b = vdb_bytes(&[grid(&d, [10, 10, 10])], &[]);
+        let b = vdb_bytes(&[grid(&d, [10, 10, 10])], &[], RAW);
         assert_eq!(&b[..8], &MAGIC.to_le_bytes());
         assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), FILE_VERSION);
         assert_eq!(b[20], 1);
@@ -426,22 +615,53 @@ mod tests {
         // file meta count 0, grid count 1, then the descriptor.
         assert_eq!(&b[57..61], &0u32.to_le_bytes());
         assert_eq!(&b[61..65], &1i32.to_le_bytes());
-        let name_end = 65 + 4 + 7;
-        let type_end = name_end + 4 + FLOAT_GRID_TYPE.len();
-        let offs = type_end + 4;
-        let rd = |at: usize| i64::from_le_bytes(b[at..at + 8].try_into().unwrap());
-        assert_eq!(rd(offs) as usize, offs + 24, "grid data follows the offsets");
-        assert_eq!(rd(offs + 16) as usize, b.len(), "end offset is the end of the file");
+        let [grid_at, block_at, end_at] = offsets(&b, "density", FLOAT_GRID_TYPE);
+        let offs = 65 + 4 + 7 + 4 + FLOAT_GRID_TYPE.len() + 4;
+        assert_eq!(grid_at as usize, offs + 24, "grid data follows the offsets");
+        assert_eq!(&b[grid_at as usize..grid_at as usize + 4], &0u32.to_le_bytes(), "no compression");
+        assert_eq!(end_at as usize, b.len(), "end offset is the end of the file");
         // One leaf buffer: mask (64) + flag (1) + 512 values.
-        assert_eq!(b.len() as i64 - rd(offs + 8), 64 + 1 + 2048);
-        assert_eq!(vdb_bytes(&[grid(&d, [10, 10, 10])], &[]), b, "deterministic");
+        assert_eq!(b.len() as i64 - block_at, 64 + 1 + 2048);
+        assert_eq!(vdb_bytes(&[grid(&d, [10, 10, 10])], &[], RAW), b, "deterministic");
+    }
+
+    #[test]
+    fn compressed_and_half_buffers() {
+        let mut d = vec![0.0; 10 * 10 * 10];
+        d[0] = 1.0;
+        let opt = WriteOptions { compress: true, half: false };
+        let b = vdb_bytes(&[grid(&d, [10, 10, 10])], &[], opt);
+        let [grid_at, block_at, end_at] = offsets(&b, "density", FLOAT_GRID_TYPE);
+        assert_eq!(&b[grid_at as usize..grid_at as usize + 4], &3u32.to_le_bytes(), "zip + active mask");
+        // One leaf: mask, flag 0, chunk size −4 (zlib would not shrink 4 bytes), the value.
+        let leaf = &b[block_at as usize..end_at as usize];
+        assert_eq!(leaf.len(), 64 + 1 + 8 + 4);
+        assert_eq!(leaf[64], NO_MASK_OR_INACTIVE_VALS);
+        assert_eq!(&leaf[65..73], &(-4i64).to_le_bytes());
+        assert_eq!(&leaf[73..], &1.0f32.to_le_bytes());
+        // A full leaf of equal values shrinks.
+        let full = vec![2.5f32; 8 * 8 * 8];
+        let b = vdb_bytes(&[grid(&full, [8, 8, 8])], &[], opt);
+        let [_, block_at, end_at] = offsets(&b, "density", FLOAT_GRID_TYPE);
+        let n = i64::from_le_bytes(b[block_at as usize + 65..block_at as usize + 73].try_into().unwrap());
+        assert!(n > 0 && (n as usize) < 2048 && end_at - block_at == 73 + n, "{n}");
+        // Half floats: two bytes a value, uncompressed.
+        let half = WriteOptions { compress: false, half: true };
+        let b = vdb_bytes(&[grid(&d, [10, 10, 10])], &[], half);
+        let [_, block_at, end_at] = offsets(&b, "density", FLOAT_GRID_TYPE);
+        assert_eq!(end_at - block_at, 64 + 1 + 1024);
+        assert_eq!(&b[block_at as usize + 65..block_at as usize + 67], &0x3c00u16.to_le_bytes(), "1.0 as binary16");
+        assert_eq!(stored(293.15, half), 293.25);
     }
 
     #[test]
     fn bad_shape_is_an_error() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("a.vdb");
-        assert!(write_vdb(&p, &[grid(&[1.0; 7], [2, 2, 2])], &[]).is_err());
+        assert!(write_vdb(&p, &[grid(&[1.0; 7], [2, 2, 2])], &[], RAW).is_err());
+        let mask = [true; 3];
+        let g = Grid { active: Some(&mask), ..grid(&[1.0; 8], [2, 2, 2]) };
+        assert!(write_vdb(&p, &[g], &[], RAW).is_err());
         assert!(!p.exists());
     }
 }
