@@ -33,14 +33,20 @@ T = np.load(f"{d}/npy/temperature_{step}.npy")
 meta = json.load(open(f"{d}/npy/temperature_{step}.json"))
 g = grids["temperature"]
 amb = g.metadata["ambient_temperature_c"]
+amb_k = g.metadata["ambient_temperature_k"]
+assert g.background == amb_k, (g.background, amb_k)
+assert grids["vel"].valueTypeName == "vec3s"
+assert grids["heat"].gridClass == "fog volume"
+assert g.metadata["file_compression"] == "zip + active values"
 nz, ny, nx = T.shape
 a = np.zeros((nx, ny, nz), dtype=np.float32)
 g.copyToArray(a, ijk=(0, 0, 0))
 excess = (T - amb).transpose(2, 1, 0)
 kept = np.abs(excess) > 0.01
 assert kept.any(), "no hot air"
-assert np.allclose(a[kept], excess[kept], atol=1e-3), float(np.abs(a[kept] - excess[kept]).max())
-assert np.all(a[~kept] == 0)
+absk = (T + 273.15).transpose(2, 1, 0)
+assert np.allclose(a[kept], absk[kept], atol=1e-3), float(np.abs(a[kept] - absk[kept]).max())
+assert np.all(a[~kept] == np.float32(amb_k))
 dx = meta["dx"]
 w = g.transform.indexToWorld((0, 0, 0))
 assert np.allclose(w, np.array(meta["origin"]) + 0.5 * dx, atol=1e-6), (w, meta["origin"])

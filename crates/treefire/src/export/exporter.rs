@@ -5,7 +5,7 @@
 //!
 //! | name | files | written |
 //! |---|---|---|
-//! | `vdb` | `vdb/fire_NNNN.vdb` (grids `temperature`, `density`) | each step |
+//! | `vdb` | `vdb/fire_NNNN.vdb` (grids `density`, `temperature`, `heat`, `vel`) | each step |
 //! | `usd` | `treefire.usda` (all steps as time samples) | at the end |
 //! | `ply` | `ply/mesh_NNNN.ply`, `ply/skeleton_NNNN.ply` | each step |
 //! | `npy` | `npy/{temperature,smoke,velocity}_NNNN.{npy,json}` | each step |
@@ -34,7 +34,7 @@ pub const VDB_TEMPERATURE_TOLERANCE: f32 = 0.01;
 pub const VDB_DENSITY_TOLERANCE: f32 = 1e-4;
 /// Air speed below which a voxel's `vel` is left out of the VDB (unless its
 /// temperature or smoke is written), m s⁻¹.
-pub const VDB_SPEED_TOLERANCE: f32 = 1e-3;
+pub const VDB_SPEED_TOLERANCE: f32 = 0.05;
 /// VDB `density` per unit of the solver's smoke density S (1: S itself,
 /// which is of order 1 in a plume; see docs/formats.md, "vdb").
 pub const VDB_DENSITY_SCALE: f32 = 1.0;
@@ -223,7 +223,10 @@ impl Exporter {
         };
         let s = |v: &str| Meta::Str(v.into());
         let density_meta = vec![
-            ("units".into(), s("solver smoke density S times density_scale (S: smoke of 1/S_M kg of pyrolysed wood per m^3)")),
+            (
+                "units".into(),
+                s("solver smoke density S times density_scale (S: smoke of 1/S_M kg of pyrolysed wood per m^3)"),
+            ),
             ("density_scale".into(), Meta::Float(VDB_DENSITY_SCALE)),
             ("density_max".into(), Meta::Float(density_max)),
             ("extinction_per_m_per_unit".into(), Meta::Float(VDB_SMOKE_EXTINCTION_PER_M)),

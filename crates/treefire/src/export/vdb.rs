@@ -419,7 +419,8 @@ fn write_grid(out: &mut Out, g: &Grid, opt: WriteOptions) {
     let comps = g.values.comps();
     let bg: Vec<f32> = g.background[..comps].iter().map(|&b| stored(b, opt)).collect();
     out.string(g.name);
-    out.string(g.values.grid_type());
+    // A half-float grid's type carries OpenVDB's `HALF_FLOAT_TYPENAME_SUFFIX`.
+    out.string(&format!("{}{}", g.values.grid_type(), if opt.half { "_HalfFloat" } else { "" }));
     out.string(""); // not an instance
     let offsets_at = out.0.len();
     out.i64(0);
@@ -648,7 +649,7 @@ mod tests {
         // Half floats: two bytes a value, uncompressed.
         let half = WriteOptions { compress: false, half: true };
         let b = vdb_bytes(&[grid(&d, [10, 10, 10])], &[], half);
-        let [_, block_at, end_at] = offsets(&b, "density", FLOAT_GRID_TYPE);
+        let [_, block_at, end_at] = offsets(&b, "density", "Tree_float_5_4_3_HalfFloat");
         assert_eq!(end_at - block_at, 64 + 1 + 1024);
         assert_eq!(&b[block_at as usize + 65..block_at as usize + 67], &0x3c00u16.to_le_bytes(), "1.0 as binary16");
         assert_eq!(stored(293.15, half), 293.25);
