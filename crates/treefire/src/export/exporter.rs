@@ -32,9 +32,6 @@ pub const EXPORT_NAMES: [&str; 6] = ["vdb", "usd", "ply", "npy", "state", "plots
 pub const VDB_TEMPERATURE_TOLERANCE: f32 = 0.01;
 /// Solver smoke density S below which a voxel is left out of the VDB.
 pub const VDB_DENSITY_TOLERANCE: f32 = 1e-4;
-/// Air speed below which a voxel's `vel` is left out of the VDB (unless its
-/// temperature or smoke is written), m s⁻¹.
-pub const VDB_SPEED_TOLERANCE: f32 = 0.05;
 /// VDB `density` per unit of the solver's smoke density S (1: S itself,
 /// which is of order 1 in a plume; see docs/formats.md, "vdb").
 pub const VDB_DENSITY_SCALE: f32 = 1.0;
@@ -205,9 +202,9 @@ impl Exporter {
         let heat: Vec<f32> = excess.iter().map(|&e| (e / span).clamp(0.0, 1.0)).collect();
         let density: Vec<f32> = f.smoke().iter().map(|&s| s * VDB_DENSITY_SCALE).collect();
         let vel = super::grids::velocity_at_scalar_centres(f);
-        let moving: Vec<bool> = (0..vel.len())
-            .map(|n| hot[n] || smoky[n] || vel[n].iter().map(|c| c * c).sum::<f32>() > VDB_SPEED_TOLERANCE.powi(2))
-            .collect();
+        // `vel` where the fire or its smoke is (what motion blur and a
+        // re-simulation of the fire need); still or clear air stays inactive.
+        let moving: Vec<bool> = (0..vel.len()).map(|n| hot[n] || smoky[n]).collect();
         let density_max = density.iter().copied().fold(0.0f32, f32::max);
         let grid = |name, values, active, background, class, meta| Grid {
             name,
