@@ -53,8 +53,17 @@ impl Default for DomainSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Simulated time between metric rows / exports, s. Range [dt, 1e4], default 0.5.
+    /// Simulated time between metric rows / exports, s: outputs fall at
+    /// exactly k·interval from t = 0 (`crate::run`). Range [dt, 1e4], default 0.5.
     pub interval: f32,
+    /// Output steps per simulated second instead of `interval` (interval =
+    /// 1/fps; both given must agree). Range [1e-4, 1/dt].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fps: Option<f32>,
+    /// The USD stage's up axis: `"y"` (default, the simulation's frame) or
+    /// `"z"` (Blender: the data rotated +90° about x). `--up` replaces it.
+    #[serde(skip_serializing_if = "UpAxis::is_y")]
+    pub up_axis: UpAxis,
     /// Exports written at each output step: any of `vdb`, `usd`, `ply`, `npy`,
     /// `state`, `plots` (`export::exporter`); default none. `--export` replaces it.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -63,7 +72,41 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0.5, export: Vec::new() }
+        Self { interval: 0.5, fps: None, up_axis: UpAxis::Y, export: Vec::new() }
+    }
+}
+
+/// The up axis of exported stages (`[output] up_axis`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpAxis {
+    /// +y up, as simulated.
+    #[default]
+    Y,
+    /// +z up: (x, y, z) written as (x, −z, y).
+    Z,
+}
+
+impl UpAxis {
+    /// Whether this is the default `y`.
+    pub fn is_y(&self) -> bool {
+        *self == UpAxis::Y
+    }
+}
+
+/// `v` as the decimal it was written as (`0.3f32` → `0.3f64`, not 0.30000001…).
+pub(crate) fn decimal(v: f32) -> f64 {
+    v.to_string().parse().unwrap_or(v as f64)
+}
+
+impl OutputSpec {
+    /// The output interval, s: 1/`fps` if given, else `interval`, as written
+    /// in decimal (so that k·interval is the time a reader expects).
+    pub fn interval_s(&self) -> f64 {
+        match self.fps {
+            Some(fps) => 1.0 / decimal(fps),
+            None => decimal(self.interval),
+        }
     }
 }
 
@@ -185,6 +228,16 @@ impl Scene {
             line: e.span().map(|s| line_of(text, s.start)),
             message: e.message().replace('\n', " "),
         })?;
+        let mut scene = scene;
+        if let Some(fps) = scene.output.fps {
+            // `fps` alone sets the interval; both given must agree.
+            let interval_given = text.parse::<toml::Table>().ok().is_some_and(|t| {
+                t.get("output").and_then(|o| o.as_table()).is_some_and(|o| o.contains_key("interval"))
+            });
+            if !interval_given && fps.is_finite() && fps > 0.0 {
+                scene.output.interval = (1.0 / decimal(fps)) as f32;
+            }
+        }
         scene.validate(path)?;
         Ok(scene)
     }
@@ -199,6 +252,19 @@ impl Scene {
         self.mesh.validate().map_err(perr)?;
         check_range("output.interval", self.output.interval as f64, self.simulation.dt as f64, 1e4, "s")
             .map_err(perr)?;
+        if let Some(fps) = self.output.fps {
+            check_range("output.fps", fps as f64, 1e-4, 1.0 / self.simulation.dt as f64, "1/s").map_err(perr)?;
+            let (a, b) = (self.output.interval_s(), decimal(self.output.interval));
+            if (a - b).abs() > 1e-6 * a.max(1.0) {
+                return Err(SceneError::Invalid {
+                    path: path.into(),
+                    message: format!(
+                        "output.interval = {} s and output.fps = {fps} disagree (1/fps = {a} s): give one of them",
+                        self.output.interval
+                    ),
+                });
+            }
+        }
         crate::export::ExportSet::parse(&self.output.export)
             .map_err(|e| SceneError::Invalid { path: path.into(), message: format!("output.export: {e}") })?;
         check_range("domain.margin", self.domain.margin as f64, 0.0, 100.0, "m").map_err(perr)?;

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 use treefire::export::{vertex_means, ExportSet, Exporter};
 use treefire::mesh::VertexTriangles;
-use treefire::scene::Scene;
+use treefire::scene::{Scene, UpAxis};
 use treefire::world::World;
 
 const SCENE: &str = include_str!("data/tiny_export_scene.toml");
@@ -27,8 +27,8 @@ fn exported(set: &str) -> (tempfile::TempDir, World) {
     let mut world = World::from_scene(&scene).unwrap().world;
     let dir = tempfile::tempdir().unwrap();
     let dt = scene.simulation.dt;
-    let mut ex =
-        Exporter::new(&world, ExportSet::parse_list(set).unwrap(), dir.path(), (EVERY as f32 * dt) as f64).unwrap();
+    let set = ExportSet::parse_list(set).unwrap();
+    let mut ex = Exporter::new(&world, set, dir.path(), (EVERY as f32 * dt) as f64, UpAxis::Y).unwrap();
     ex.write_step(&world).unwrap();
     for _ in 1..STEPS {
         for _ in 0..EVERY {

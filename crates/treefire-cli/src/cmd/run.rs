@@ -10,7 +10,7 @@ use anyhow::Result;
 use clap::Args;
 use treefire::metrics::MetricsRow;
 use treefire::run::{Observer, Outcome, PlotError, Resume, Run, RunOptions};
-use treefire::scene::Scene;
+use treefire::scene::{Scene, UpAxis};
 use treefire::world::World;
 use treefire::world_builder::default_scene;
 
@@ -36,6 +36,9 @@ pub struct RunArgs {
     /// (replaces the scene's output.export; docs/formats.md "Exports").
     #[arg(long, value_name = "LIST")]
     pub export: Option<String>,
+    /// Up axis of the USD stage: y (as simulated) or z (Blender); replaces the scene's output.up_axis.
+    #[arg(long, value_name = "AXIS", value_parser = ["y", "z"])]
+    pub up: Option<String>,
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
 }
@@ -60,6 +63,7 @@ impl RunArgs {
             duration: None,
             quiet: true,
             export: None,
+            up: None,
             checkpoint: CheckpointArgs::default(),
         }
     }
@@ -138,6 +142,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             .as_ref()
             .map(|list| list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()),
         checkpoint_every: args.checkpoint.checkpoint_every,
+        up_axis: args.up.as_deref().map(|a| if a == "z" { UpAxis::Z } else { UpAxis::Y }),
     };
     let mut cli = Cli { quiet: args.quiet, stop: StopFlags::install()?, stopped_by: None, progress: None };
     let run = match from {

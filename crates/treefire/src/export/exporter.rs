@@ -6,7 +6,7 @@
 //! | name | files | written |
 //! |---|---|---|
 //! | `vdb` | `vdb/fire_NNNN.vdb` (grids `temperature`, `density`) | each step |
-//! | `usd` | `treefire.usda` (all steps as time samples) | at the end |
+//! | `usd` | `treefire.usda` (all steps as time samples; the VDB sequence as a volume) | at the end |
 //! | `ply` | `ply/mesh_NNNN.ply`, `ply/skeleton_NNNN.ply` | each step |
 //! | `npy` | `npy/{temperature,smoke,velocity}_NNNN.{npy,json}` | each step |
 //! | `state` | `state/NNNN/*.npy`, `state/NNNN/meta.json` | each step |
@@ -18,10 +18,11 @@ use glam::Vec3;
 
 use super::npy::ExportError;
 use super::ply::{write_ply, Column, Element};
-use super::usd::{TreeSample, UsdAnimation};
+use super::usd::{TreeSample, TreeTopology, UsdAnimation};
 use super::vdb::{write_vdb, FloatGrid, Meta};
 use super::vertex_values::{disc_diameter, vertex_means};
 use crate::mesh::char_deformation::VertexTriangles;
+use crate::scene::UpAxis;
 use crate::world::World;
 
 /// Every export name, in the order of the docs.
@@ -99,7 +100,6 @@ pub struct Exporter {
     set: ExportSet,
     dir: PathBuf,
     step: usize,
-    interval: f64,
     trees: Vec<TreeCache>,
     usd: Option<UsdAnimation>,
 }
@@ -112,8 +112,9 @@ fn make_dir(dir: PathBuf) -> Result<PathBuf, ExportError> {
 
 impl Exporter {
     /// An exporter writing `set` under `dir`; `interval` is the simulated
-    /// time between output steps, s (the USD time-code rate is 1/interval).
-    pub fn new(world: &World, set: ExportSet, dir: &Path, interval: f64) -> Result<Self, ExportError> {
+    /// time between output steps, s (the USD time-code rate is 1/interval),
+    /// `up` the USD stage's up axis.
+    pub fn new(world: &World, set: ExportSet, dir: &Path, interval: f64, up: UpAxis) -> Result<Self, ExportError> {
         let trees = world
             .trees
             .iter()
@@ -125,10 +126,18 @@ impl Exporter {
             }
         }
         let usd = set.usd.then(|| {
-            let topo = world.trees.iter().map(|t| (t.model.mesh.triangles.clone(), t.leaves.len())).collect();
-            UsdAnimation::new(topo, 1.0 / interval)
+            let topo = world
+                .trees
+                .iter()
+                .map(|t| {
+                    let m = &t.model.mesh;
+                    TreeTopology::new(m.triangles.clone(), &m.skin.rest_position, &m.skin.rest_normal, t.leaves.len())
+                })
+                .collect();
+            let d = world.fluid.domain();
+            UsdAnimation::new(topo, 1.0 / interval, up, set.vdb.then(|| [d.origin, d.max()]))
         });
-        Ok(Exporter { set, dir: dir.to_path_buf(), step: 0, interval, trees, usd })
+        Ok(Exporter { set, dir: dir.to_path_buf(), step: 0, trees, usd })
     }
 
     /// Number the next output step `step` (a run resumed from a checkpoint).
@@ -206,8 +215,11 @@ impl Exporter {
     /// Per-vertex values of every tree; PLY files and/or a USD sample.
     fn write_meshes(&mut self, world: &World, step: usize) -> Result<(), ExportError> {
         let mut mesh = MeshCat::default();
-        // Time code = output steps since t = 0 (to 1e-6, hiding f32 time sums).
-        let tc = (world.time / self.interval * 1e6).round() / 1e6;
+        // Time code k = output step k.
+        let tc = step as u64;
+        if let Some(usd) = &mut self.usd {
+            usd.begin(tc);
+        }
         for (i, (t, cache)) in world.trees.iter().zip(&self.trees).enumerate() {
             let nv = t.vertices.len();
             let mut temp = vec![0.0; nv];

@@ -408,7 +408,10 @@ impl RodState {
         let every = self.refactor_interval.max(1);
         // A factorisation built while interacting (it holds the grab) is not reused once calm.
         let every_frame = self.refactor_angle.is_nan() || self.refactor_angle <= 0.0;
-        let must = !calm || self.fact_stale || self.broken.len() != self.fact_broken || every_frame;
+        // A factorisation is made for one substep length: a frame of another
+        // dt (shortened to land on an output time) refactors.
+        let other_h = self.fact_inv_h2 != 1.0 / (h * h);
+        let must = !calm || self.fact_stale || self.broken.len() != self.fact_broken || every_frame || other_h;
         for k in 0..substeps {
             let refactor = match k {
                 0 if !must => Refactor::IfTurned,

@@ -47,6 +47,7 @@
 mod error;
 mod files;
 mod resume;
+mod schedule;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,12 +57,13 @@ use std::time::Instant;
 pub use error::{BlewUp, PlotError, RunError};
 pub use files::{metrics_csv, prepare_out_dir, resumed_tree_rows, tree_sources, trees_csv};
 pub use resume::Resume;
+pub use schedule::{PlannedFrame, Schedule, TIME_TOLERANCE};
 
 use crate::checkpoint::{Checkpoint, CHECKPOINT_FILE};
 use crate::export::{write_atomic, ExportSet, Exporter};
 use crate::health::Blowup;
 use crate::metrics::{summarize, summarize_trees, MetricsRow, Summary, TreeRow, DEFAULT_FLAME_THRESHOLD_W};
-use crate::scene::Scene;
+use crate::scene::{decimal, Scene, UpAxis};
 use crate::world::World;
 
 /// How a run differs from its scene, and where it writes.
@@ -77,6 +79,8 @@ pub struct RunOptions {
     pub export: Option<Vec<String>>,
     /// Write `checkpoint.tfck` every so many simulated seconds (and after the last frame).
     pub checkpoint_every: Option<f32>,
+    /// The USD stage's up axis, replacing the scene's `output.up_axis`.
+    pub up_axis: Option<UpAxis>,
 }
 
 impl RunOptions {
@@ -88,6 +92,7 @@ impl RunOptions {
             duration: None,
             export: None,
             checkpoint_every: None,
+            up_axis: None,
         }
     }
 }
@@ -195,10 +200,9 @@ pub struct Run {
     exports: ExportSet,
     /// `None` once the run has ended by a blow-up.
     exporter: Option<Exporter>,
-    dt: f32,
     frames: u64,
-    /// Output interval, frames.
-    every: u64,
+    /// Which frames are shortened, and which are output steps.
+    schedule: Schedule,
     /// Checkpoint interval, frames.
     checkpoint_every: Option<u64>,
     /// The next frame to step (1-based).
@@ -242,12 +246,17 @@ impl Run {
         observer: &mut dyn Observer,
     ) -> Result<Run, RunError> {
         let out = resume.as_ref().map_or_else(|| options.out.clone(), |r| r.dir.clone());
+        // A resumed run's plan is replayed with the duration it was cut at.
+        let planned_duration = decimal(scene.simulation.duration);
         if let Some(d) = options.duration {
             scene.simulation.duration = d;
             scene.validate(&options.scene_name).map_err(RunError::Duration)?;
         }
         if let Some(list) = &options.export {
             scene.output.export = list.clone();
+        }
+        if let Some(up) = options.up_axis {
+            scene.output.up_axis = up;
         }
         let exports = ExportSet::parse(&scene.output.export).map_err(RunError::Export)?;
         // Every option refused before any work or output.
@@ -262,14 +271,32 @@ impl Run {
         write_atomic(&out.join("scene.toml"), scene.to_toml().as_bytes())?;
 
         let dt = scene.simulation.dt;
-        let frames = (scene.simulation.duration / dt).round() as u64;
-        let every = ((scene.output.interval / dt).round() as u64).max(1);
+        let interval = scene.output.interval_s();
+        let duration = decimal(scene.simulation.duration);
+        let schedule = match &resume {
+            Some(r) => {
+                // The continued run's own plan where it agrees with the plan
+                // the checkpoint was taken on (an uninterrupted run steps the
+                // same frames); else, the cut run ended with a frame shortened
+                // to its duration, and the plan goes on from there.
+                let f = r.checkpoint.frame();
+                let cut = Schedule::after(dt, interval, planned_duration, f);
+                let whole = Schedule::after(dt, interval, duration, f);
+                if whole.frame() == f && (whole.time() - cut.time()).abs() <= TIME_TOLERANCE {
+                    whole
+                } else {
+                    cut.with_duration(duration)
+                }
+            }
+            None => Schedule::new(dt, interval, duration),
+        };
+        let frames = schedule.total_frames();
         let initial_mass = world.initial_mass();
         let counts = world.counts();
         let tree_initial_mass: Vec<f64> = world.trees.iter().map(|t| t.initial_mass()).collect();
         observer.started(&world, frames, dt);
         let rows = match &resume {
-            Some(r) => r.restore(&mut world, every, frames)?,
+            Some(r) => r.restore(&mut world, schedule.at_output() || frames == schedule.frame())?,
             None => vec![world.metrics()],
         };
         let mut tree_rows = Vec::new();
@@ -281,7 +308,7 @@ impl Run {
         let tcsv = trees_csv(&tree_rows);
         write_atomic(&out.join("metrics.csv"), csv.as_bytes())?;
         write_atomic(&out.join("trees.csv"), tcsv.as_bytes())?;
-        let mut exporter = Exporter::new(&world, exports, &out, every as f64 * dt as f64)?;
+        let mut exporter = Exporter::new(&world, exports, &out, interval, scene.output.up_axis)?;
         if resume.is_some() {
             // Exports go on numbering after the output steps already written; the
             // USD stage of a resumed run holds only the resumed part.
@@ -296,9 +323,8 @@ impl Run {
             out,
             exports,
             exporter: Some(exporter),
-            dt,
             frames,
-            every,
+            schedule,
             checkpoint_every,
             next,
             initial_mass,
@@ -361,10 +387,13 @@ impl Run {
             return Ok(Step::Finished);
         }
         let f = self.next;
-        self.world.step(self.dt);
+        let Some(plan) = self.schedule.advance() else {
+            return Ok(Step::Finished);
+        };
+        self.world.step(plan.dt);
         self.next += 1;
         observer.after_step(&mut self.world);
-        let output_step = f.is_multiple_of(self.every) || f == self.frames;
+        let output_step = plan.output;
         // Every frame the rods and surfaces, before output the fire grids too:
         // a blown-up state stops the run before it reaches any file.
         let health = if output_step { self.world.check_state_full() } else { self.world.check_state() };

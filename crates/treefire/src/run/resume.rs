@@ -40,16 +40,15 @@ impl Resume {
     }
 
     /// Restores the world (built from [`Resume::scene`]) and returns the rows
-    /// so far. `every` is the output interval in frames, `frames` the frame
-    /// count of the continued run: the extra row a finished run writes at its
-    /// last frame is dropped when that frame is off the output interval and
-    /// the run goes on, so the continued `metrics.csv` equals an uninterrupted run's.
-    pub(crate) fn restore(&self, world: &mut World, every: u64, frames: u64) -> Result<Vec<MetricsRow>, RunError> {
+    /// so far. `kept` tells whether the checkpoint's moment is an output step
+    /// of the continued run (an output time k·interval, or its end): if not,
+    /// the extra row a finished run writes at its end is dropped, so the
+    /// continued `metrics.csv` equals an uninterrupted run's.
+    pub(crate) fn restore(&self, world: &mut World, kept: bool) -> Result<Vec<MetricsRow>, RunError> {
         self.checkpoint.restore(world).map_err(|source| RunError::Restore { dir: self.dir.clone(), source })?;
         let mut rows = self.checkpoint.rows.clone();
-        let f = self.checkpoint.frame();
         let end_row = rows.len() > 1 && rows.last().is_some_and(|r| r.time_s == self.checkpoint.time());
-        if end_row && !f.is_multiple_of(every.max(1)) && frames > f {
+        if end_row && !kept {
             rows.pop();
         }
         Ok(rows)

@@ -181,3 +181,68 @@ fn resumed_run_equals_the_run_that_never_stopped() {
     assert_eq!(metrics_no_timing(whole.path()), metrics_no_timing(part.path()));
     assert_eq!(read(whole.path(), "trees.csv"), read(part.path(), "trees.csv"));
 }
+
+/// The test scene with dt 0.03 and outputs every 0.05 s: shortened frames.
+fn off_grid_scene() -> Scene {
+    let mut s = scene();
+    s.output.interval = 0.05;
+    s
+}
+
+#[test]
+fn outputs_land_on_exact_times_with_shortened_frames() {
+    let out = tempfile::tempdir().unwrap();
+    let mut run = Run::start(off_grid_scene(), &RunOptions::new(out.path()), &mut ()).unwrap();
+    // 0.03 | 0.02 → 0.05 | 0.03 | 0.02 → 0.1 | 0.03 | 0.02 → 0.15 | 0.03 → 0.18 (end)
+    assert_eq!(run.frames(), 7);
+    let mut outputs = Vec::new();
+    loop {
+        match run.step_frame(&mut ()).unwrap() {
+            Step::Output(_) => outputs.push(run.world().time),
+            Step::Frame(_) => {}
+            Step::Finished => break,
+            Step::BlewUp(b) => panic!("{b:?}"),
+        }
+    }
+    for (t, want) in outputs.iter().zip([0.05, 0.1, 0.15, 0.18]) {
+        assert!((t - want).abs() < 1e-6, "{outputs:?}");
+    }
+    assert_eq!(outputs.len(), 4);
+    run.finish(&mut ()).unwrap();
+    let times: Vec<String> =
+        read(out.path(), "metrics.csv").lines().skip(1).map(|l| l.split(',').next().unwrap().to_string()).collect();
+    assert_eq!(times, ["0.000", "0.050", "0.100", "0.150", "0.180"]);
+}
+
+#[test]
+fn a_run_resumed_across_shortened_frames_equals_the_whole_run() {
+    let whole = tempfile::tempdir().unwrap();
+    let part = tempfile::tempdir().unwrap();
+    // Checkpoints every 2 frames: frame 2 (t = 0.05, an output after a short
+    // frame) and frame 3 (t = 0.08, mid-interval) are both resumed from.
+    let opts = |dir: &Path, duration| RunOptions {
+        checkpoint_every: Some(0.06),
+        duration: Some(duration),
+        ..RunOptions::new(dir)
+    };
+    Run::start(off_grid_scene(), &opts(whole.path(), 0.18), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
+    // Cut at 0.08 s (frame 3, the end of the cut run: a row at 0.08 that the whole run lacks).
+    Run::start(off_grid_scene(), &opts(part.path(), 0.08), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
+    let resume = Resume::load(part.path(), None).unwrap();
+    let run = Run::resume(resume, &opts(Path::new("unused"), 0.18), &mut ()).unwrap();
+    assert_eq!((run.frames_done(), run.frames()), (3, 7));
+    run.run_to_end(&mut ()).unwrap();
+    assert_eq!(metrics_no_timing(whole.path()), metrics_no_timing(part.path()));
+    assert_eq!(read(whole.path(), "trees.csv"), read(part.path(), "trees.csv"));
+}
+
+#[test]
+fn a_very_short_last_frame_is_healthy() {
+    let out = tempfile::tempdir().unwrap();
+    // 2 µs after the output at 0.18 s: one frame of 2 µs.
+    let opts = RunOptions { duration: Some(0.180002), ..RunOptions::new(out.path()) };
+    let outcome = Run::start(scene(), &opts, &mut ()).unwrap().run_to_end(&mut ()).unwrap();
+    assert!(matches!(outcome, Outcome::Finished(_)), "{outcome:?}");
+    let rows = read(out.path(), "metrics.csv");
+    assert_eq!(rows.lines().count(), 1 + 5, "{rows}");
+}
