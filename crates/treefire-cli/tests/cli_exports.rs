@@ -87,9 +87,23 @@ fn run_with_every_export_writes_every_file() {
     assert_eq!(&vdb[..4], &[0x20, 0x42, 0x44, 0x56], "VDB magic");
     let usda = std::fs::read_to_string(out.join("treefire.usda")).unwrap();
     assert!(usda.starts_with("#usda 1.0"), "usda header");
-    // Time code = simulated time / output interval: the last row (t = 0.3 s) is at 0.3 / 0.09.
-    let end: f64 = usda.lines().find_map(|l| l.trim().strip_prefix("endTimeCode = ")).unwrap().parse().unwrap();
-    assert!((end - 0.3 / 0.09).abs() < 1e-3, "endTimeCode {end}");
+    // Time code k = output step k, at 1/interval codes per second; the fire
+    // volume's fields point to the VDB of each step.
+    let meta = |key: &str| usda.lines().find_map(|l| l.trim().strip_prefix(key).map(str::to_string)).unwrap();
+    assert_eq!(meta("endTimeCode = "), (rows - 1).to_string());
+    let fps: f64 = meta("timeCodesPerSecond = ").parse().unwrap();
+    assert!((fps - 1.0 / 0.09).abs() < 1e-9, "timeCodesPerSecond {fps}");
+    assert!(usda.contains("def Volume \"fire\""));
+    for step in 0..rows {
+        assert!(usda.contains(&format!("{step}: @./vdb/fire_{step:04}.vdb@")), "volume sample {step}");
+    }
+    let times: Vec<String> = std::fs::read_to_string(out.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_string())
+        .collect();
+    assert_eq!(times, ["0.000", "0.090", "0.180", "0.270", "0.300"], "rows at exact output times");
     let ply = std::fs::read(out.join("ply/mesh_0004.ply")).unwrap();
     assert!(ply.starts_with(b"ply\nformat binary_little_endian 1.0\n"));
     for p in ["mass", "mass_loss_rate", "temperatures", "burning_fraction"] {
@@ -144,4 +158,31 @@ fn unknown_export_is_one_line_before_any_work() {
         !o.status.success() && err.contains("bad.toml") && err.contains("output.export") && err.contains("`obj`"),
         "{err}"
     );
+}
+
+#[test]
+fn up_z_writes_a_z_up_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = treefire(&[
+        "run",
+        SCENE,
+        "--out",
+        out.to_str().unwrap(),
+        "--export",
+        "usd",
+        "--duration",
+        "0.09",
+        "--up",
+        "z",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let usda = std::fs::read_to_string(out.join("treefire.usda")).unwrap();
+    assert!(usda.contains("upAxis = \"Z\"") && usda.contains("float xformOp:rotateX = 90"), "{}", &usda[..400]);
+    assert!(!usda.contains("def Volume"), "no volume without the vdb export");
+    let scene = std::fs::read_to_string(out.join("scene.toml")).unwrap();
+    assert!(scene.contains("up_axis = \"z\""), "{scene}");
+    let o = treefire(&["run", SCENE, "--out", out.to_str().unwrap(), "--up", "x", "-q"]);
+    assert!(!o.status.success());
 }

@@ -388,6 +388,24 @@ interval = 1.0
     }
 
     #[test]
+    fn fps_sets_the_interval_and_must_agree_with_it() {
+        let s = Scene::parse("[output]\nfps = 24\n", Path::new(P)).unwrap();
+        assert_eq!(s.output.interval_s(), 1.0 / 24.0);
+        assert_eq!(s.output.interval, (1.0f64 / 24.0) as f32);
+        assert_eq!(Scene::parse(&s.to_toml(), Path::new(P)).unwrap(), s);
+        let s = Scene::parse("[output]\nfps = 2\ninterval = 0.5\n", Path::new(P)).unwrap();
+        assert_eq!(s.output.interval_s(), 0.5);
+        let e = Scene::parse("[output]\nfps = 24\ninterval = 0.5\n", Path::new(P)).unwrap_err().to_string();
+        assert!(e.contains("disagree"), "{e}");
+        let e = Scene::parse("[output]\nfps = 60\n", Path::new(P)).unwrap_err().to_string();
+        assert!(e.contains("output."), "{e}");
+        assert_eq!(Scene::parse("[output]\ninterval = 0.3\n", Path::new(P)).unwrap().output.interval_s(), 0.3);
+        let s = Scene::parse("[output]\nup_axis = \"z\"\n", Path::new(P)).unwrap();
+        assert_eq!(s.output.up_axis, UpAxis::Z);
+        assert!(Scene::parse("[output]\nup_axis = \"x\"\n", Path::new(P)).is_err());
+    }
+
+    #[test]
     fn unknown_key_names_key_file_and_line() {
         let e = Scene::parse("[simulation]\ndt = 0.03\ndurration = 5\n", Path::new(P)).unwrap_err().to_string();
         assert!(e.contains("durration") && e.contains("scene.toml:3"), "{e}");

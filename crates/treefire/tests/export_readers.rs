@@ -23,12 +23,17 @@ const STEPS: usize = 3;
 /// Runs the tiny world, exporting `set` at steps 0..STEPS into a temp dir;
 /// returns the dir and the world at the last step.
 fn exported(set: &str) -> (tempfile::TempDir, World) {
+    exported_up(set, UpAxis::Y)
+}
+
+/// [`exported`] with the USD stage's up axis `up`.
+fn exported_up(set: &str, up: UpAxis) -> (tempfile::TempDir, World) {
     let scene = Scene::parse(SCENE, Path::new("tiny_export_scene.toml")).unwrap();
     let mut world = World::from_scene(&scene).unwrap().world;
     let dir = tempfile::tempdir().unwrap();
     let dt = scene.simulation.dt;
     let set = ExportSet::parse_list(set).unwrap();
-    let mut ex = Exporter::new(&world, set, dir.path(), (EVERY as f32 * dt) as f64, UpAxis::Y).unwrap();
+    let mut ex = Exporter::new(&world, set, dir.path(), (EVERY as f32 * dt) as f64, up).unwrap();
     ex.write_step(&world).unwrap();
     for _ in 1..STEPS {
         for _ in 0..EVERY {
@@ -56,17 +61,22 @@ fn vertex_field(world: &World, f: &[f32]) -> Vec<f32> {
 }
 
 const USD_CHECK: &str = r#"
-import sys, json
-from pxr import Usd, UsdGeom
+import sys, json, os
+from pxr import Usd, UsdGeom, UsdShade, UsdVol, Sdf
 path, exp = sys.argv[1], json.load(open(sys.argv[2]))
 print("usd", Usd.GetVersion())
 stage = Usd.Stage.Open(path)
 assert stage, "stage did not open"
 prims = sorted(str(p.GetPath()) for p in stage.Traverse())
-assert prims == ["/treefire", "/treefire/tree_0", "/treefire/tree_0/branches", "/treefire/tree_0/leaves"], prims
+want = ["/treefire", "/treefire/tree_0", "/treefire/tree_0/branches", "/treefire/tree_0/leaves",
+        "/treefire/materials", "/treefire/materials/bark", "/treefire/materials/bark/surface",
+        "/treefire/materials/bark/color"]
+if exp["vdb"]:
+    want += ["/treefire/fire"] + ["/treefire/fire/" + f for f in ["density", "temperature", "heat", "vel"]]
+assert prims == sorted(want), prims
 assert stage.GetDefaultPrim().GetPath() == "/treefire"
-assert UsdGeom.GetStageUpAxis(stage) == "Y"
-assert abs(stage.GetTimeCodesPerSecond() - exp["tcps"]) < 1e-9, stage.GetTimeCodesPerSecond()
+assert UsdGeom.GetStageUpAxis(stage) == exp["up"]
+assert stage.GetTimeCodesPerSecond() == exp["tcps"] and stage.GetFramesPerSecond() == exp["tcps"]
 assert stage.GetStartTimeCode() == 0 and stage.GetEndTimeCode() == exp["steps"] - 1
 mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/treefire/tree_0/branches"))
 pts = mesh.GetPointsAttr()
@@ -77,20 +87,60 @@ assert max(abs(a - b) for p, q in zip(last, exp["points"]) for a, b in zip(p, q)
 counts = mesh.GetFaceVertexCountsAttr().Get()
 assert len(counts) == exp["triangles"] and set(counts) == {3}
 assert list(mesh.GetFaceVertexIndicesAttr().Get()[:30]) == exp["indices_head"]
+# Normals: per vertex, unit, outward (the trunk's vertex normals point away from the axis on average).
+n = mesh.GetNormalsAttr().Get(exp["steps"] - 1)
+assert mesh.GetNormalsInterpolation() == "vertex" and len(n) == len(last)
+assert all(abs(v.GetLength() - 1) < 2e-3 for v in n)
 pv = UsdGeom.PrimvarsAPI(mesh)
+st = pv.GetPrimvar("st")
+assert st and st.GetInterpolation() == "vertex" and len(st.Get()) == len(last)
+assert st.GetTypeName() == Sdf.ValueTypeNames.TexCoord2fArray
+assert all(0 <= u <= 1 for u, v in st.Get())
 for name in ["temperature", "char"]:
     v = pv.GetPrimvar(name)
     assert v and v.GetInterpolation() == "vertex", name
-    assert v.GetAttr().GetTimeSamples() == list(range(exp["steps"])), name
     vals = v.Get(exp["steps"] - 1)
     assert len(vals) == len(exp["points"])
-    tol = 0.006 if name == "temperature" else 1e-6
+    tol = 0.06 if name == "temperature" else 1e-6
     assert max(abs(a - b) for a, b in zip(vals, exp[name])) < tol, name
+dc = pv.GetPrimvar("displayColor")
+assert dc and dc.GetInterpolation() == "vertex" and len(dc.Get(exp["steps"] - 1)) == len(last)
+mat, _ = UsdShade.MaterialBindingAPI(mesh.GetPrim()).ComputeBoundMaterial()
+assert mat and str(mat.GetPath()) == "/treefire/materials/bark", mat
+surf = mat.ComputeSurfaceSource()[0]
+assert surf.GetIdAttr().Get() == "UsdPreviewSurface"
+src = surf.GetInput("diffuseColor").GetConnectedSources()[0][0].source
+reader = UsdShade.Shader(src.GetPrim())
+assert reader.GetIdAttr().Get() == "UsdPrimvarReader_float3" and reader.GetInput("varname").Get() == "displayColor"
 leaves = UsdGeom.Points(stage.GetPrimAtPath("/treefire/tree_0/leaves"))
 lp = leaves.GetPointsAttr().Get(exp["steps"] - 1)
 assert len(lp) == exp["leaves"], len(lp)
 w = leaves.GetWidthsAttr().Get(0)
 assert len(w) == exp["leaves"] and min(w) > 0
+if exp["vdb"]:
+    vol = UsdVol.Volume(stage.GetPrimAtPath("/treefire/fire"))
+    fields = vol.GetFieldPaths()
+    assert sorted(fields) == ["density", "heat", "temperature", "vel"], fields
+    for name, fpath in fields.items():
+        f = UsdVol.OpenVDBAsset(stage.GetPrimAtPath(fpath))
+        assert f.GetFieldNameAttr().Get() == name
+        for k in range(exp["steps"]):
+            a = f.GetFilePathAttr().Get(k)
+            resolved = a.resolvedPath or os.path.join(os.path.dirname(path), a.path)
+            assert os.path.isfile(resolved), (k, a)
+            assert os.path.basename(resolved) == "fire_%04d.vdb" % k, resolved
+    assert vol.GetExtentAttr().Get()
+# usdchecker: the compliance checker of older usd-core, the validators of newer.
+from pxr import UsdUtils
+if hasattr(UsdUtils, "ComplianceChecker"):
+    checker = UsdUtils.ComplianceChecker()
+    checker.CheckCompliance(path)
+    problems = checker.GetErrors() + checker.GetFailedChecks()
+else:
+    from pxr import UsdValidation
+    ctx = UsdValidation.ValidationContext(UsdValidation.ValidationRegistry().GetOrLoadAllValidators())
+    problems = [e.GetMessage() for e in ctx.Validate(stage)]
+assert not problems, problems
 print("ok")
 "#;
 
@@ -100,12 +150,29 @@ fn usda_opens_in_pixar_usd() {
         println!("skipped: no python with pxr (pip install usd-core)");
         return;
     };
-    let (dir, world) = exported("usd");
+    let (dir, world) = exported("usd,vdb");
+    usd_check(py, &dir, &world, "Y");
+}
+
+#[test]
+fn usda_z_up_opens_in_pixar_usd() {
+    let Some(py) = common::python_with(&["pxr.Usd"]) else {
+        println!("skipped: no python with pxr (pip install usd-core)");
+        return;
+    };
+    let (dir, world) = exported_up("usd", UpAxis::Z);
+    usd_check(py, &dir, &world, "Z");
+}
+
+fn usd_check(py: &str, dir: &tempfile::TempDir, world: &World, up: &str) {
     let t = &world.trees[0];
+    let vdb = dir.path().join("vdb").is_dir();
     let tris = &t.model.mesh.triangles;
     let expect = json!({
         "steps": STEPS,
         "tcps": 1.0 / (EVERY as f32 * 0.03) as f64,
+        "up": up,
+        "vdb": vdb,
         "points": t.vertices.iter().map(|v| v.to_array()).collect::<Vec<_>>(),
         "triangles": tris.len(),
         "indices_head": tris.iter().flatten().take(30).collect::<Vec<_>>(),

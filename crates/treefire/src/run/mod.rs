@@ -15,6 +15,15 @@
 //! `summary.json` is marked `"failed"` ([`BlewUp`]). [`Run::run_to_end`] does
 //! all of it, asking its [`Observer`] before every frame whether to stop.
 //!
+//! Output times: rows and exports fall at exactly t = k·interval
+//! (`[output] interval`, or 1/`fps`) and at t = duration. Frames step by dt;
+//! the frame that would pass the next output time is shortened to land on it
+//! (no frame under [`TIME_TOLERANCE`]), the next ones step by dt again
+//! ([`Schedule`]). An interval that is a whole number of frames never
+//! shortens a frame. The plan is a function of the frame count, so a
+//! resumed run replays it to the checkpoint's frame and steps on exactly as
+//! the uninterrupted run does.
+//!
 //! What a front end shows or does on the way (warnings, progress, the
 //! plots export, a stop request, a test's fault injection) goes through the
 //! [`Observer`]; `()` observes nothing.
@@ -103,7 +112,8 @@ pub trait Observer {
     /// A note made while building the world (importer repairs, …).
     fn warning(&mut self, _text: &str) {}
     /// The world is built and `scene.toml` written: `frames` frames of `dt` s
-    /// are planned (a resumed run's checkpoint is restored after this).
+    /// (some shortened to land on output times) are planned (a resumed run's
+    /// checkpoint is restored after this).
     fn started(&mut self, _world: &World, _frames: u64, _dt: f32) {}
     /// Right after the world stepped a frame, before the state is checked
     /// (tests inject faults here).
