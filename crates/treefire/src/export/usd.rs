@@ -264,7 +264,7 @@ impl UsdAnimation {
         t.points.push(tc, |o| vec3s(o, s.points.iter().map(|v| v.to_array()), POINT_DECIMALS));
         t.extent.push(tc, |o| extent(o, s.points, 0.0));
         vertex_normals(&t.topo.triangles, s.points, &mut t.normals);
-        t.normal.push(tc, |o| vec3s(o, t.normals.iter().map(|v| v.to_array()), 3));
+        t.normal.push(tc, |o| vec3s(o, t.normals.iter().map(|v| v.to_array()), 2));
         t.temperature.push(tc, |o| floats(o, s.temperature, 1));
         t.char_m.push(tc, |o| floats(o, s.char_m, 6));
         t.colors.clear();
