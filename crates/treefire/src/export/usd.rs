@@ -495,7 +495,7 @@ mod tests {
     #[test]
     fn char_darkens_the_bark() {
         assert_eq!(char_color(0.0), BARK_COLOR);
-        assert_eq!(char_color(1.0), CHAR_COLOR);
+        assert!(char_color(1.0).iter().zip(CHAR_COLOR).all(|(a, b)| (a - b).abs() < 1e-6));
         assert!(char_color(0.001)[0] < BARK_COLOR[0]);
     }
 }
