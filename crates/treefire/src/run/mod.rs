@@ -292,7 +292,11 @@ impl Run {
                 let f = r.checkpoint.frame();
                 let cut = Schedule::after(dt, interval, planned_duration, f);
                 let whole = Schedule::after(dt, interval, duration, f);
-                if whole.frame() == f && (whole.time() - cut.time()).abs() <= TIME_TOLERANCE {
+                let time = r.checkpoint.time();
+                if (cut.time() - time).abs() > 1e-4 {
+                    // Written on another plan: on from the checkpoint's time.
+                    Schedule::at(dt, interval, duration, f, time)
+                } else if whole.frame() == f && (whole.time() - cut.time()).abs() <= TIME_TOLERANCE {
                     whole
                 } else {
                     cut.with_duration(duration)

@@ -133,6 +133,15 @@ impl Schedule {
         self
     }
 
+    /// A plan standing at `time` after `frame` frames, going on to the next
+    /// output time after it (a checkpoint written on another plan, e.g. by
+    /// a treefire that snapped outputs to whole frames).
+    pub fn at(dt: f32, interval: f64, duration: f64, frame: u64, time: f64) -> Self {
+        let k = ((time + TIME_TOLERANCE) / interval).floor() as u64 + 1;
+        let done = time >= duration - TIME_TOLERANCE;
+        Schedule { dt, interval, duration, k, last: time, j: 0, frame, done }
+    }
+
     /// Whether the plan stands at an output step (or at t = 0).
     pub fn at_output(&self) -> bool {
         self.j == 0
@@ -215,5 +224,15 @@ mod tests {
             assert_eq!(cut.advance(), Some(f));
         }
         assert_eq!(cut.advance(), None);
+        // A checkpoint from another plan (outputs every 17 frames of 0.03 s): on to 1.0 s.
+        let mut odd = Schedule::at(0.03, 0.5, 2.0, 17, 17.0 * 0.03f32 as f64);
+        let mut t = odd.time();
+        while let Some(f) = odd.advance() {
+            t += f.dt as f64;
+            if f.output {
+                break;
+            }
+        }
+        assert!((t - 1.0).abs() < 1e-6, "{t}");
     }
 }
