@@ -130,10 +130,10 @@ def fire_material(absolute, ambient_k):
     dens.attribute_name = "density"
     dscale = nt.nodes.new("ShaderNodeMath")
     dscale.operation = "MULTIPLY"
-    dscale.inputs[1].default_value = 0.05  # solver smoke units to an extinction an artist can see through
+    dscale.inputs[1].default_value = 0.3  # solver smoke units to an extinction an artist can see through, m⁻¹
     nt.links.new(dens.outputs["Fac"], dscale.inputs[0])
     nt.links.new(dscale.outputs[0], pv.inputs["Density"])
-    pv.inputs["Color"].default_value = (0.25, 0.25, 0.25, 1.0)
+    pv.inputs["Color"].default_value = (0.08, 0.08, 0.08, 1.0)
     temp = nt.nodes.new("ShaderNodeAttribute")
     temp.attribute_name = "temperature"
     kelvin = nt.nodes.new("ShaderNodeMath")
@@ -143,19 +143,28 @@ def fire_material(absolute, ambient_k):
     bb = nt.nodes.new("ShaderNodeBlackbody")
     nt.links.new(kelvin.outputs[0], bb.inputs["Temperature"])
     nt.links.new(bb.outputs["Color"], pv.inputs["Emission Color"])
-    # Emission grows steeply with the excess temperature (flames, not warm air).
+    # Emission from the flame only: `heat` above 0.45 (about 600 °C over
+    # ambient), or the same threshold on the temperature in older files.
+    if absolute:
+        heat = nt.nodes.new("ShaderNodeAttribute")
+        heat.attribute_name = "heat"
+        flame_src = heat.outputs["Fac"]
+        threshold, width = 0.45, 0.35
+    else:
+        flame_src = kelvin.outputs[0]
+        threshold, width = ambient_k + 600.0, 450.0
     excess = nt.nodes.new("ShaderNodeMath")
     excess.operation = "SUBTRACT"
-    excess.inputs[1].default_value = ambient_k + 300.0
-    nt.links.new(kelvin.outputs[0], excess.inputs[0])
+    excess.inputs[1].default_value = threshold
+    nt.links.new(flame_src, excess.inputs[0])
     strength = nt.nodes.new("ShaderNodeMath")
     strength.operation = "MULTIPLY"
     strength.use_clamp = True
-    strength.inputs[1].default_value = 1.0 / 150.0
+    strength.inputs[1].default_value = 1.0 / width
     nt.links.new(excess.outputs[0], strength.inputs[0])
     gain = nt.nodes.new("ShaderNodeMath")
     gain.operation = "MULTIPLY"
-    gain.inputs[1].default_value = 4.0
+    gain.inputs[1].default_value = 12.0
     nt.links.new(strength.outputs[0], gain.inputs[0])
     nt.links.new(gain.outputs[0], pv.inputs["Emission Strength"])
     nt.links.new(pv.outputs["Volume"], out.inputs["Volume"])
