@@ -82,7 +82,7 @@ fn blown_up_run(kind: &str) {
     // The outputs before it: metrics (all finite), a summary marked failed, PLY and USD files.
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
-    assert_eq!(rows.len(), 3, "rows at 0, 0.51 and 1.02 s: {csv}");
+    assert_eq!(rows.len(), 3, "rows at 0, 0.5 and 1.0 s: {csv}");
     for r in &rows {
         assert!(r.split(',').all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)), "{r}");
     }
@@ -98,7 +98,11 @@ fn blown_up_run(kind: &str) {
         ply_finite(p, 1e3);
     }
     let usd = std::fs::read_to_string(out.join("treefire.usda")).unwrap();
-    assert!(usd.starts_with("#usda") && !usd.contains("nan") && !usd.contains("inf"));
+    // No non-finite value (a word `nan` or `inf`; `info:id` is a USD key).
+    let bad = usd
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '+' || c == '-'))
+        .any(|w| matches!(w.trim_start_matches(['+', '-']).to_ascii_lowercase().as_str(), "nan" | "inf" | "infinity"));
+    assert!(usd.starts_with("#usda") && !bad, "non-finite value in the USD stage");
 }
 
 #[test]
