@@ -163,8 +163,10 @@ fn bad_options_are_refused_before_any_output() {
     assert!(e.to_string().ends_with("no checkpoint.tfck there (run with --checkpoint-every S first)"), "{e}");
 }
 
-#[test]
-fn resumed_run_equals_the_run_that_never_stopped() {
+/// Runs `scene` to 0.18 s whole, and cut at `cut` s then resumed to 0.18 s,
+/// with checkpoints every 0.06 s; the resumed run starts at `resumed_at`
+/// (frames done, frames planned) and ends with the same rows as the whole run.
+fn resumed_equals_whole(scene: Scene, cut: f32, resumed_at: (u64, u64)) {
     let whole = tempfile::tempdir().unwrap();
     let part = tempfile::tempdir().unwrap();
     let opts = |dir: &Path, duration| RunOptions {
@@ -172,14 +174,19 @@ fn resumed_run_equals_the_run_that_never_stopped() {
         duration: Some(duration),
         ..RunOptions::new(dir)
     };
-    Run::start(scene(), &opts(whole.path(), 0.18), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
-    Run::start(scene(), &opts(part.path(), 0.09), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
+    Run::start(scene.clone(), &opts(whole.path(), 0.18), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
+    Run::start(scene, &opts(part.path(), cut), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
     let resume = Resume::load(part.path(), None).unwrap();
     let run = Run::resume(resume, &opts(Path::new("unused"), 0.18), &mut ()).unwrap();
-    assert_eq!((run.frames_done(), run.frames()), (3, 6));
+    assert_eq!((run.frames_done(), run.frames()), resumed_at);
     run.run_to_end(&mut ()).unwrap();
     assert_eq!(metrics_no_timing(whole.path()), metrics_no_timing(part.path()));
     assert_eq!(read(whole.path(), "trees.csv"), read(part.path(), "trees.csv"));
+}
+
+#[test]
+fn resumed_run_equals_the_run_that_never_stopped() {
+    resumed_equals_whole(scene(), 0.09, (3, 6));
 }
 
 /// The test scene with dt 0.03 and outputs every 0.05 s: shortened frames.
@@ -216,24 +223,10 @@ fn outputs_land_on_exact_times_with_shortened_frames() {
 
 #[test]
 fn a_run_resumed_across_shortened_frames_equals_the_whole_run() {
-    let whole = tempfile::tempdir().unwrap();
-    let part = tempfile::tempdir().unwrap();
     // Checkpoints every 2 frames: frame 2 (t = 0.05, an output after a short
-    // frame) and frame 3 (t = 0.08, mid-interval) are both resumed from.
-    let opts = |dir: &Path, duration| RunOptions {
-        checkpoint_every: Some(0.06),
-        duration: Some(duration),
-        ..RunOptions::new(dir)
-    };
-    Run::start(off_grid_scene(), &opts(whole.path(), 0.18), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
-    // Cut at 0.08 s (frame 3, the end of the cut run: a row at 0.08 that the whole run lacks).
-    Run::start(off_grid_scene(), &opts(part.path(), 0.08), &mut ()).unwrap().run_to_end(&mut ()).unwrap();
-    let resume = Resume::load(part.path(), None).unwrap();
-    let run = Run::resume(resume, &opts(Path::new("unused"), 0.18), &mut ()).unwrap();
-    assert_eq!((run.frames_done(), run.frames()), (3, 7));
-    run.run_to_end(&mut ()).unwrap();
-    assert_eq!(metrics_no_timing(whole.path()), metrics_no_timing(part.path()));
-    assert_eq!(read(whole.path(), "trees.csv"), read(part.path(), "trees.csv"));
+    // frame) and frame 3 (t = 0.08, mid-interval). Cut at 0.08 s (frame 3,
+    // the end of the cut run: a row at 0.08 that the whole run lacks).
+    resumed_equals_whole(off_grid_scene(), 0.08, (3, 7));
 }
 
 #[test]
